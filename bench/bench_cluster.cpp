@@ -19,6 +19,19 @@ using namespace facerad;
 
 namespace {
 
+// FNV-1a over the merge order and the costs: equal hashes mean the same hierarchy bit for bit
+// (how an optimisation that must not change the result is checked against the previous build).
+uint64_t hierarchy_hash(const ClusterTree& tree) {
+  uint64_t h = 1469598103934665603ull;
+  auto mix = [&](const void* data, size_t bytes) {
+    const unsigned char* p = static_cast<const unsigned char*>(data);
+    for (size_t i = 0; i < bytes; ++i) h = (h ^ p[i]) * 1099511628211ull;
+  };
+  mix(tree.children.data(), tree.children.size() * sizeof(tree.children[0]));
+  mix(tree.cost.data(), tree.cost.size() * sizeof(float));
+  return h;
+}
+
 void run(const std::string& name, const TriangleMesh& mesh, const ClusterOptions& options, bool tightness) {
   size_t memory_before = peak_memory_bytes();
   Timer timer;
@@ -58,7 +71,8 @@ void run(const std::string& name, const TriangleMesh& mesh, const ClusterOptions
       depth_max = std::max(depth_max, depth[i]);
     }
   }
-  std::printf("  tree depth %u (log2 n = %.1f)\n", depth_max, std::log2(n));
+  std::printf("  tree depth %u (log2 n = %.1f), hierarchy hash %016llx\n", depth_max, std::log2(n),
+              (unsigned long long)hierarchy_hash(tree));
   if (tightness) {
     Timer t;
     BoxTightness b = measure_box_tightness(tree, mesh, options, 20000);

@@ -1,90 +1,114 @@
 // The two priority queues the greedy contraction can run on, with one order: least cost first,
 // ties broken by the smaller dual edge id (so both produce the same hierarchy, bit for bit).
 //
-// LazyHeap: a 4-ary heap of (cost, edge). Changing an edge's cost pushes a new entry; entries
-//   whose cost is not the edge's current cost (or whose edge is dead) are stale and dropped when
-//   they surface. Keys are floats so an entry is 8 bytes. When stale entries outnumber the live ones the heap is rebuilt
-//   from the live ones (amortised O(1) per push), which bounds memory at ~2x the live edges.
+// LazyHeap: an 8-ary min-heap of 64-bit keys (cost, edge) packed so that one integer compare is
+//   the (cost, edge id) order. The eight children of a node fill exactly one 64-byte cache line,
+//   so a pop touches one line per level, log8 n levels (vs log4 n half-lines before, log2 n for a
+//   binary heap): the heap of a 1M-triangle mesh does not fit in cache, its levels are the misses.
+//   The contraction keeps entries as LOWER BOUNDS (face_clustering.cpp): a cost that rose is not
+//   pushed again until its old entry surfaces, so most re-evaluations push nothing.
 // IndexedHeap: a binary heap of edge ids with a position per edge, so a cost change is a sift
 //   up or down in place (decrease/increase-key) and removal is O(log n); no stale entries.
 #pragma once
 #include <algorithm>
+#include <bit>
 #include <vector>
 
+#include "cluster/huge_pages.h"
 #include "scene/math.h"
 
 namespace facerad {
 
-struct HeapEntry {
-  float cost;
-  uint32_t edge;
-};
-
-// "a comes out after b": min-heap order on (cost, edge) for the std heap algorithms.
-inline bool pops_after(const HeapEntry& a, const HeapEntry& b) {
-  return a.cost > b.cost || (a.cost == b.cost && a.edge > b.edge);
+// Monotone map of a non-NaN float to uint32 (negative costs exist, see cluster_cost.h): a < b
+// as floats <=> bits(a) < bits(b). −0 must not reach it (callers canonicalise it to +0).
+inline uint32_t cost_order_bits(float cost) {
+  uint32_t u = std::bit_cast<uint32_t>(cost);
+  return (u & 0x80000000u) ? ~u : (u | 0x80000000u);
 }
+inline float cost_from_order_bits(uint32_t bits) {
+  return std::bit_cast<float>((bits & 0x80000000u) ? (bits & 0x7fffffffu) : ~bits);
+}
+inline uint64_t heap_key(float cost, uint32_t edge) { return (uint64_t(cost_order_bits(cost)) << 32) | edge; }
+inline uint32_t key_edge(uint64_t key) { return uint32_t(key); }
+inline float key_cost(uint64_t key) { return cost_from_order_bits(uint32_t(key >> 32)); }
 
-// A 4-ary heap: the four children of a node are adjacent (32 bytes, half a cache line), so a pop
-// touches half as many lines as a binary heap of the same entries.
 class LazyHeap {
  public:
-  void reserve(size_t n) { entries_.reserve(n); }
   // Bulk load, then heapify in O(n).
-  void assign(std::vector<HeapEntry>&& entries) {
-    entries_ = std::move(entries);
+  void assign(const std::vector<uint64_t>& keys) {
+    entries_ = Storage();
+    entries_.reserve(kPad + keys.size() + keys.size() / 4 + 64);
+    advise_huge_pages(entries_.data(), entries_.capacity() * sizeof(uint64_t));
+    entries_.assign(kPad, 0);
+    entries_.insert(entries_.end(), keys.begin(), keys.end());
     heapify();
   }
-  void push(const HeapEntry& e) {
-    entries_.push_back(e);
-    size_t pos = entries_.size() - 1;
+  void push(uint64_t key) {
+    entries_.push_back(key);
+    size_t pos = size() - 1;
     while (pos > 0) {
-      size_t parent = (pos - 1) / 4;
-      if (!pops_after(entries_[parent], e)) break;
-      entries_[pos] = entries_[parent];
+      size_t parent = (pos - 1) / kArity;
+      uint64_t up = at(parent);
+      if (up <= key) break;
+      at(pos) = up;
       pos = parent;
     }
-    entries_[pos] = e;
+    at(pos) = key;
   }
-  bool empty() const { return entries_.empty(); }
-  size_t size() const { return entries_.size(); }
-  HeapEntry pop() {
-    HeapEntry top = entries_[0];
-    HeapEntry last = entries_.back();
+  bool empty() const { return size() == 0; }
+  size_t size() const { return entries_.size() - kPad; }
+  uint64_t top() const { return at(0); }
+  uint64_t pop() {
+    uint64_t top = at(0);
+    uint64_t last = entries_.back();
     entries_.pop_back();
-    if (!entries_.empty()) sift_down(0, last);
+    if (!empty()) sift_down(0, last);
     return top;
   }
-  // Keeps the entries for which is_live(entry) holds and re-heapifies.
+  // Keeps the keys for which is_live(key) holds and re-heapifies.
   template <class IsLive>
   void compact(IsLive is_live) {
-    entries_.erase(std::remove_if(entries_.begin(), entries_.end(), [&](const HeapEntry& e) { return !is_live(e); }),
+    entries_.erase(std::remove_if(entries_.begin() + kPad, entries_.end(), [&](uint64_t k) { return !is_live(k); }),
                    entries_.end());
     heapify();
   }
 
  private:
+  static constexpr size_t kArity = 8;
+  // Logical node i lives at entries_[i + kPad]: the children 8i+1 .. 8i+8 then start at physical
+  // 8(i+1), a multiple of 8 entries = 64 bytes, i.e. on a cache line boundary.
+  static constexpr size_t kPad = 7;
+  using Storage = std::vector<uint64_t, AlignedAllocator<uint64_t, 64>>;
+
+  uint64_t& at(size_t i) { return entries_[i + kPad]; }
+  const uint64_t& at(size_t i) const { return entries_[i + kPad]; }
   void heapify() {
-    for (size_t i = entries_.size() / 4 + 1; i-- > 0;)
-      if (i < entries_.size()) sift_down(i, entries_[i]);
+    for (size_t i = size() / kArity + 1; i-- > 0;)
+      if (i < size()) sift_down(i, at(i));
   }
-  void sift_down(size_t pos, HeapEntry item) {
-    const size_t n = entries_.size();
+  void sift_down(size_t pos, uint64_t item) {
+    const size_t n = size();
     for (;;) {
-      size_t first = 4 * pos + 1;
+      size_t first = kArity * pos + 1;
       if (first >= n) break;
       size_t best = first;
-      size_t end = std::min(first + 4, n);
-      for (size_t c = first + 1; c < end; ++c)
-        if (pops_after(entries_[best], entries_[c])) best = c;
-      if (!pops_after(item, entries_[best])) break;
-      entries_[pos] = entries_[best];
+      uint64_t best_key = at(first);
+      const size_t end = std::min(first + kArity, n);
+      for (size_t c = first + 1; c < end; ++c) {
+        uint64_t k = at(c);
+        if (k < best_key) {
+          best_key = k;
+          best = c;
+        }
+      }
+      if (item <= best_key) break;
+      at(pos) = best_key;
       pos = best;
     }
-    entries_[pos] = item;
+    at(pos) = item;
   }
 
-  std::vector<HeapEntry> entries_;
+  Storage entries_;
 };
 
 class IndexedHeap {

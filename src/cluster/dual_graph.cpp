@@ -2,6 +2,9 @@
 
 #include <tbb/parallel_for.h>
 
+#include <algorithm>
+#include <atomic>
+
 namespace facerad {
 
 namespace {
@@ -44,35 +47,73 @@ DualGraph build_dual_graph(const TriangleMesh& mesh, const MeshTopology& topolog
     }
   });
 
-  graph.faces.reserve(n * 3 / 2 + 16);
-  graph.length.reserve(n * 3 / 2 + 16);
   for (size_t e = 0; e < edges; ++e)
     if (topology.edge_face_count(e) >= 3) ++graph.non_manifold_edges;
 
-  for (uint32_t t = 0; t < n; ++t) {
-    size_t first_of_face = graph.faces.size();
+  // What triangle t emits: a dual edge per manifold mesh edge to a larger neighbour, several mesh
+  // edges to the same neighbour summed into one (in the order of t's sides).
+  auto emit = [&](uint32_t t, std::array<uint32_t, 2>* faces, float* length, size_t& conflicts) {
+    int count = 0;
     for (int k = 0; k < 3; ++k) {
       uint32_t e = topology.face_edges[3 * t + k];
       if (e == kInvalidIndex || topology.edge_face_count(e) != 2) continue;
       const uint32_t* incident = &topology.edge_faces[topology.edge_face_offsets[e]];
       uint32_t other = incident[0] == t ? incident[1] : incident[0];
       if (other <= t) continue;  // emitted by the smaller triangle; also skips t == other
-      // Several mesh edges to the same neighbour: one dual edge, lengths summed.
       bool merged = false;
-      for (size_t j = first_of_face; j < graph.faces.size(); ++j) {
-        if (graph.faces[j][1] == other) {
-          graph.length[j] += edge_length[e];
+      for (int j = 0; j < count; ++j) {
+        if (faces[j][1] == other) {
+          length[j] += edge_length[e];
           merged = true;
         }
       }
       if (merged) continue;
       uint32_t a = topology.edge_vertices[2 * e], b = topology.edge_vertices[2 * e + 1];
-      if (traversal(mesh, t, a, b) * traversal(mesh, other, a, b) > 0) ++graph.orientation_conflicts;
-      graph.faces.push_back({t, other});
-      graph.length.push_back(edge_length[e]);
+      if (traversal(mesh, t, a, b) * traversal(mesh, other, a, b) > 0) ++conflicts;
+      faces[count] = {t, other};
+      length[count] = edge_length[e];
+      ++count;
     }
-  }
+    return count;
+  };
+  graph.first_edge.assign(n + 1, 0);
+  tbb::parallel_for(tbb::blocked_range<uint32_t>(0, uint32_t(n)), [&](const tbb::blocked_range<uint32_t>& r) {
+    std::array<uint32_t, 2> faces[3];
+    float length[3];
+    size_t conflicts = 0;
+    for (uint32_t t = r.begin(); t != r.end(); ++t) graph.first_edge[t + 1] = uint32_t(emit(t, faces, length, conflicts));
+  });
+  for (size_t t = 0; t < n; ++t) graph.first_edge[t + 1] += graph.first_edge[t];
+  graph.faces.resize(graph.first_edge[n]);
+  graph.length.resize(graph.first_edge[n]);
+  std::atomic<size_t> conflicts_total{0};
+  tbb::parallel_for(tbb::blocked_range<uint32_t>(0, uint32_t(n)), [&](const tbb::blocked_range<uint32_t>& r) {
+    size_t conflicts = 0;
+    for (uint32_t t = r.begin(); t != r.end(); ++t) {
+      uint32_t first = graph.first_edge[t];
+      emit(t, &graph.faces[first], &graph.length[first], conflicts);
+    }
+    conflicts_total += conflicts;
+  });
+  graph.orientation_conflicts = conflicts_total;
   return graph;
+}
+
+int DualGraph::incident_edges(const MeshTopology& topology, uint32_t t, uint32_t out[3]) const {
+  int count = 0;
+  for (uint32_t j = first_edge[t]; j < first_edge[t + 1]; ++j) out[count++] = j;
+  // Edges emitted by smaller neighbours: look each one up in that neighbour's (<= 3) emissions.
+  for (int k = 0; k < 3; ++k) {
+    uint32_t e = topology.face_edges[3 * t + k];
+    if (e == kInvalidIndex || topology.edge_face_count(e) != 2) continue;
+    const uint32_t* incident = &topology.edge_faces[topology.edge_face_offsets[e]];
+    uint32_t other = incident[0] == t ? incident[1] : incident[0];
+    if (other >= t) continue;
+    for (uint32_t j = first_edge[other]; j < first_edge[other + 1]; ++j)
+      if (faces[j][1] == t && std::find(out, out + count, j) == out + count) out[count++] = j;
+  }
+  std::sort(out, out + count);
+  return count;
 }
 
 }  // namespace facerad

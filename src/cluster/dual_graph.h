@@ -29,13 +29,18 @@ struct DualGraph {
   std::vector<std::array<uint32_t, 2>> faces;  // per dual edge, the two triangles (first < second)
   std::vector<float> length;                   // shared boundary length, model units
   std::vector<float> face_perimeter;           // per triangle, model units
+  // Dual edges emitted by triangle t (as faces[j][0]): j in [first_edge[t], first_edge[t + 1]).
+  std::vector<uint32_t> first_edge;
   size_t non_manifold_edges = 0;               // mesh edges with 3+ faces (no dual edge)
   size_t orientation_conflicts = 0;            // dual edges whose two faces disagree in winding
 
   size_t edge_count() const { return faces.size(); }
+  // The (at most 3) dual edges incident to triangle t, in increasing id order; returns the count.
+  int incident_edges(const MeshTopology& topology, uint32_t t, uint32_t out[3]) const;
 };
 
 // Dual edges are emitted in order of their first triangle, so edge ids follow the face order.
+// Built in parallel (count, scan, fill); the result does not depend on the thread count.
 DualGraph build_dual_graph(const TriangleMesh& mesh, const MeshTopology& topology, const ModelFrame& frame);
 
 }  // namespace facerad

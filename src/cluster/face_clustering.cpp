@@ -6,6 +6,7 @@
 #include "cluster/cluster_cost.h"
 #include "cluster/cluster_heap.h"
 #include "cluster/dual_graph.h"
+#include "cluster/huge_pages.h"
 #include "scene/timer.h"
 
 #include <ctime>
@@ -26,26 +27,49 @@ inline bool alive(float cost) { return cost == cost; }
 // A dual edge during contraction. Its endpoints are cluster SLOTS: the cluster formed by merging
 // slots a and b lives on in slot a, so only b's edges need relabelling. next[k] links the edge
 // into the adjacency list of end[k] (intrusive singly linked lists, no allocation per merge).
-struct LiveEdge {
+// 32 bytes: two edges per cache line.
+struct alignas(32) LiveEdge {
   uint32_t end[2];
   uint32_t next[2];
-  float length;      // shared boundary length, model units
-  float cost;        // current contraction cost; NaN (kDeadEdge) once contracted or merged into a parallel edge
+  float length;  // shared boundary length, model units
+  float cost;    // current contraction cost; NaN (kDeadEdge) once contracted or merged into a parallel edge
+  float queued;  // lazy heap only: the key of this edge's live heap entry, a lower bound of cost
+};
+static_assert(sizeof(LiveEdge) == 32);
+
+// What a cost evaluation reads about a cluster, in one record (160 bytes: three cache lines,
+// fetched together) instead of seven arrays.
+struct alignas(32) SlotSums {
+  ClusterQuadric quadric;
+  double perimeter;  // model units
+};
+static_assert(sizeof(SlotSums) == 160);
+
+// The bookkeeping of a slot (one 16-byte record, one cache line touched per slot).
+struct SlotLinks {
+  uint32_t node;       // tree node currently living in the slot
+  uint32_t head;       // first dual edge of the slot's adjacency list
+  uint32_t mark_step;  // contraction that last marked this slot as a neighbour of slot a
+  uint32_t mark_edge;  // the edge of slot a to it, at that contraction
 };
 
 // Everything contraction needs, per slot (one slot per face, reused by merged clusters).
 struct ClusterState {
-  std::vector<ClusterQuadric> quadric;
-  std::vector<double> perimeter;  // model units
-  std::vector<uint32_t> node;     // tree node currently living in the slot
-  std::vector<uint32_t> head;     // first dual edge of the slot's adjacency list
-  std::vector<uint32_t> mark_step;
-  std::vector<uint32_t> mark_edge;
+  std::vector<SlotSums> sums;
+  std::vector<SlotLinks> links;
   std::vector<LiveEdge> edges;
   std::vector<Eigen::Quaternionf> frames;  // per node
 };
 
 inline int side_of(const LiveEdge& e, uint32_t slot) { return e.end[0] == slot ? 0 : 1; }
+
+inline void prefetch(const void* p) { __builtin_prefetch(p, 0, 3); }
+inline void prefetch_sums(const SlotSums& s) {
+  const char* p = reinterpret_cast<const char*>(&s);
+  prefetch(p);
+  prefetch(p + 64);
+  prefetch(p + 128);
+}
 
 void store_node(ClusterTree& tree, std::vector<Eigen::Quaternionf>& frames, uint32_t node, const ClusterQuadric& q, const PlaneFit& fit, double perimeter,
                 const ModelFrame& frame) {
@@ -77,8 +101,24 @@ void resize_nodes(ClusterTree& tree, size_t nodes) {
   tree.fit_error.resize(nodes);
 }
 
-// Heap keys are floats (8-byte heap entries); NaN never enters (it marks dead edges).
-float sanitize(double cost) { return cost == cost ? float(cost) : std::numeric_limits<float>::infinity(); }
+void allocate_nodes(ClusterTree& tree, size_t nodes) {
+  assign_on_huge_pages(tree.parent, nodes, kInvalidIndex);
+  assign_on_huge_pages(tree.children, nodes, {kInvalidIndex, kInvalidIndex});
+  assign_on_huge_pages(tree.step, nodes, kInvalidIndex);
+  assign_on_huge_pages(tree.cost, nodes, 0.0f);
+  assign_on_huge_pages(tree.area, nodes, 0.0f);
+  assign_on_huge_pages(tree.perimeter, nodes, 0.0f);
+  assign_on_huge_pages(tree.plane_normal, nodes, Vec3f(Vec3f::Zero()));
+  assign_on_huge_pages(tree.plane_d, nodes, 0.0f);
+  assign_on_huge_pages(tree.mean_normal, nodes, Vec3f(Vec3f::Zero()));
+  assign_on_huge_pages(tree.fit_error, nodes, 0.0f);
+}
+
+// Heap keys are floats; NaN never enters (it marks dead edges), −0 becomes +0 (same order as the
+// float comparison, which sees them equal).
+float sanitize(double cost) {
+  return cost == cost ? float(cost) + 0.0f : std::numeric_limits<float>::infinity();
+}
 
 template <class OnNewCost, class OnKill>
 void run_contraction(ClusterTree& tree, ClusterState& st, const ClusterOptions& options, const ModelFrame& frame,
@@ -91,43 +131,50 @@ void run_contraction(ClusterTree& tree, ClusterState& st, const ClusterOptions& 
   const uint32_t step = uint32_t(stats.contractions++);
   const uint32_t node = tree.face_count + step;
   const uint32_t mark = step;  // unique per contraction
+  SlotLinks& la = st.links[sa];
+  SlotLinks& lb = st.links[sb];
 
   // Walk a's list: drop dead edges, mark a's neighbours.
   uint32_t tail = kInvalidIndex;
   int tail_side = 0;
   auto link = [&](uint32_t g, int g_side) {
-    if (tail == kInvalidIndex) st.head[sa] = g;
+    if (tail == kInvalidIndex) la.head = g;
     else st.edges[tail].next[tail_side] = g;
     tail = g;
     tail_side = g_side;
   };
-  for (uint32_t g = st.head[sa]; g != kInvalidIndex;) {
+  for (uint32_t g = la.head; g != kInvalidIndex;) {
     LiveEdge& ge = st.edges[g];
     int side = side_of(ge, sa);
     uint32_t next = ge.next[side];
+    if (next != kInvalidIndex) prefetch(&st.edges[next]);
     if (alive(ge.cost)) {
       uint32_t x = ge.end[1 - side];
-      st.mark_step[x] = mark;
-      st.mark_edge[x] = g;
+      prefetch_sums(st.sums[x]);
+      st.links[x].mark_step = mark;
+      st.links[x].mark_edge = g;
       link(g, side);
     }
     g = next;
   }
-  if (tail == kInvalidIndex) st.head[sa] = kInvalidIndex;
+  if (tail == kInvalidIndex) la.head = kInvalidIndex;
   // Walk b's list: an edge to a common neighbour becomes parallel to a's edge and merges into it
   // (lengths add); the rest are relabelled to slot a and appended.
-  for (uint32_t g = st.head[sb]; g != kInvalidIndex;) {
+  for (uint32_t g = lb.head; g != kInvalidIndex;) {
     LiveEdge& ge = st.edges[g];
     int side = side_of(ge, sb);
     uint32_t next = ge.next[side];
+    if (next != kInvalidIndex) prefetch(&st.edges[next]);
     if (alive(ge.cost)) {
       uint32_t x = ge.end[1 - side];
-      if (st.mark_step[x] == mark) {
-        st.edges[st.mark_edge[x]].length += ge.length;
+      SlotLinks& lx = st.links[x];
+      if (lx.mark_step == mark) {
+        st.edges[lx.mark_edge].length += ge.length;
         ge.cost = kDeadEdge;  // stays in x's list until x is next merged
         on_kill(g);
         ++stats.parallel_edges_merged;
       } else {
+        prefetch_sums(st.sums[x]);
         ge.end[side] = sa;
         link(g, side);
       }
@@ -135,35 +182,37 @@ void run_contraction(ClusterTree& tree, ClusterState& st, const ClusterOptions& 
     g = next;
   }
   if (tail != kInvalidIndex) st.edges[tail].next[tail_side] = kInvalidIndex;
-  st.head[sb] = kInvalidIndex;
+  lb.head = kInvalidIndex;
 
   // The merged cluster.
-  st.quadric[sa] += st.quadric[sb];
-  st.perimeter[sa] = std::max(0.0, st.perimeter[sa] + st.perimeter[sb] - 2.0 * shared);
-  const uint32_t node_a = st.node[sa], node_b = st.node[sb];
-  st.node[sa] = node;
-  st.node[sb] = kInvalidIndex;
+  SlotSums& a = st.sums[sa];
+  const SlotSums& b = st.sums[sb];
+  a.quadric += b.quadric;
+  a.perimeter = std::max(0.0, a.perimeter + b.perimeter - 2.0 * shared);
+  const uint32_t node_a = la.node, node_b = lb.node;
+  la.node = node;
+  lb.node = kInvalidIndex;
   tree.parent[node_a] = node;
   tree.parent[node_b] = node;
   tree.children[node] = {node_a, node_b};
   tree.step[node] = step;
   tree.cost[node] = float(edge_cost);
-  store_node(tree, st.frames, node, st.quadric[sa], fit_plane(st.quadric[sa], true), st.perimeter[sa], frame);
+  store_node(tree, st.frames, node, a.quadric, fit_plane(a.quadric, true), a.perimeter, frame);
 
   // New costs for every edge around the merged cluster.
-  const ClusterQuadric& qa = st.quadric[sa];
-  const double gamma_a = irregularity(st.perimeter[sa], qa.area);
-  for (uint32_t g = st.head[sa]; g != kInvalidIndex;) {
+  const ClusterQuadric& qa = a.quadric;
+  const double gamma_a = irregularity(a.perimeter, qa.area);
+  for (uint32_t g = la.head; g != kInvalidIndex;) {
     LiveEdge& ge = st.edges[g];
     int side = side_of(ge, sa);
     uint32_t x = ge.end[1 - side];
-    double rho = st.perimeter[sa] + st.perimeter[x] - 2.0 * ge.length;
+    const SlotSums& sx = st.sums[x];
+    double rho = a.perimeter + sx.perimeter - 2.0 * ge.length;
     PlaneFit fit;
-    MergeCost c = merge_cost(qa + st.quadric[x], rho, gamma_a, irregularity(st.perimeter[x], st.quadric[x].area),
+    MergeCost c = merge_cost(qa + sx.quadric, rho, gamma_a, irregularity(sx.perimeter, sx.quadric.area),
                              inverse_model_area, options, fit);
     ++stats.cost_evaluations;
-    ge.cost = sanitize(c.total);
-    on_new_cost(g, ge.cost);
+    on_new_cost(g, ge, sanitize(c.total));
     g = ge.next[side];
   }
 }
@@ -184,7 +233,7 @@ ClusterTree contract_dual_graph(const TriangleMesh& mesh, const MeshTopology& to
   tree.face_count = n;
   const size_t max_nodes = n > 0 ? 2 * size_t(n) - 1 : 0;
   // The final size at once, so the per-node arrays never reallocate while contracting.
-  resize_nodes(tree, max_nodes);
+  allocate_nodes(tree, max_nodes);
 
   ClusterState st;
   {
@@ -193,23 +242,42 @@ ClusterTree contract_dual_graph(const TriangleMesh& mesh, const MeshTopology& to
     stats.non_manifold_edges_skipped = graph.non_manifold_edges;
     stats.orientation_conflict_edges = graph.orientation_conflicts;
 
-    st.frames.resize(max_nodes);
-    st.quadric.resize(n);
-    st.perimeter.resize(n);
-    st.node.resize(n);
-    st.head.assign(n, kInvalidIndex);
-    st.mark_step.assign(n, kInvalidIndex);
-    st.mark_edge.resize(n);
+    assign_on_huge_pages(st.frames, max_nodes);
+    assign_on_huge_pages(st.sums, n);
+    assign_on_huge_pages(st.links, n, SlotLinks{kInvalidIndex, kInvalidIndex, kInvalidIndex, kInvalidIndex});
+    const size_t m = graph.edge_count();
+    assign_on_huge_pages(st.edges, m);
+    tbb::parallel_for(tbb::blocked_range<size_t>(0, m), [&](const tbb::blocked_range<size_t>& r) {
+      for (size_t e = r.begin(); e != r.end(); ++e) {
+        LiveEdge& le = st.edges[e];
+        le.end[0] = graph.faces[e][0];
+        le.end[1] = graph.faces[e][1];
+        le.next[0] = le.next[1] = kInvalidIndex;
+        le.length = graph.length[e];
+        le.cost = 0;
+        le.queued = 0;
+      }
+    });
     tbb::parallel_for(tbb::blocked_range<uint32_t>(0, n), [&](const tbb::blocked_range<uint32_t>& r) {
       for (uint32_t t = r.begin(); t != r.end(); ++t) {
+        // Each slot's adjacency list in increasing edge order; every (edge, side) link is
+        // written by the one face at that side, so faces can go in parallel.
+        uint32_t incident[3];
+        int count = graph.incident_edges(topology, t, incident);
+        st.links[t].head = count > 0 ? incident[0] : kInvalidIndex;
+        for (int j = 0; j < count; ++j) {
+          LiveEdge& le = st.edges[incident[j]];
+          le.next[side_of(le, t)] = j + 1 < count ? incident[j + 1] : kInvalidIndex;
+        }
+
         Vec3d p0 = frame.to_model(mesh.corner(t, 0)), p1 = frame.to_model(mesh.corner(t, 1)),
               p2 = frame.to_model(mesh.corner(t, 2));
-        st.quadric[t] = ClusterQuadric::triangle(p0, p1, p2);
-        st.perimeter[t] = graph.face_perimeter[t];
-        st.node[t] = t;
+        st.sums[t].quadric = ClusterQuadric::triangle(p0, p1, p2);
+        st.sums[t].perimeter = graph.face_perimeter[t];
+        st.links[t].node = t;
         // A leaf's plane is its triangle's own plane (exact, not a fit); the PCA frame still
         // orders its in-plane axes.
-        PlaneFit fit = fit_plane(st.quadric[t], true);
+        PlaneFit fit = fit_plane(st.sums[t].quadric, true);
         Vec3d cross = (p1 - p0).cross(p2 - p0);
         double len = cross.norm();
         if (len > 0.0) {
@@ -227,57 +295,42 @@ ClusterTree contract_dual_graph(const TriangleMesh& mesh, const MeshTopology& to
           fit.d = -normal.dot((p0 + p1 + p2) / 3.0);
           fit.min_eigenvalue = 0.0;
         }
-        store_node(tree, st.frames, t, st.quadric[t], fit, st.perimeter[t], frame);
+        store_node(tree, st.frames, t, st.sums[t].quadric, fit, st.sums[t].perimeter, frame);
       }
     });
-
-    const size_t m = graph.edge_count();
-    st.edges.resize(m);
-    for (uint32_t e = 0; e < m; ++e) {
-      // Prepend to both lists; built backwards so each list ends up in increasing edge order.
-      LiveEdge& le = st.edges[e];
-      le.end[0] = graph.faces[e][0];
-      le.end[1] = graph.faces[e][1];
-      le.length = graph.length[e];
-      le.cost = 0;
-    }
-    for (uint32_t e = uint32_t(m); e-- > 0;) {
-      LiveEdge& le = st.edges[e];
-      for (int k = 0; k < 2; ++k) {
-        le.next[k] = st.head[le.end[k]];
-        st.head[le.end[k]] = e;
-      }
-    }
   }
 
   double model_area = 0;
-  for (const ClusterQuadric& q : st.quadric) model_area += q.area;
+  for (const SlotSums& s : st.sums) model_area += s.quadric.area;
   const double inverse_model_area = model_area > 0.0 ? 1.0 / model_area : 1.0;
   // Initial costs, in parallel.
   const size_t m = st.edges.size();
-  std::vector<float> initial_cost(m);
   tbb::parallel_for(tbb::blocked_range<size_t>(0, m), [&](const tbb::blocked_range<size_t>& r) {
     for (size_t e = r.begin(); e != r.end(); ++e) {
-      const LiveEdge& le = st.edges[e];
-      const uint32_t a = le.end[0], b = le.end[1];
-      double rho = st.perimeter[a] + st.perimeter[b] - 2.0 * le.length;
+      LiveEdge& le = st.edges[e];
+      const SlotSums& a = st.sums[le.end[0]];
+      const SlotSums& b = st.sums[le.end[1]];
+      double rho = a.perimeter + b.perimeter - 2.0 * le.length;
       PlaneFit fit;
-      MergeCost c = merge_cost(st.quadric[a] + st.quadric[b], rho, irregularity(st.perimeter[a], st.quadric[a].area),
-                               irregularity(st.perimeter[b], st.quadric[b].area), inverse_model_area, options,
-                               fit);
-      initial_cost[e] = sanitize(c.total);
-      st.edges[e].cost = initial_cost[e];
+      MergeCost c = merge_cost(a.quadric + b.quadric, rho, irregularity(a.perimeter, a.quadric.area),
+                               irregularity(b.perimeter, b.quadric.area), inverse_model_area, options, fit);
+      le.cost = le.queued = sanitize(c.total);
     }
   });
   stats.cost_evaluations += m;
 
   if (options.heap == ClusterOptions::Heap::kLazy) {
+    // Entries are lower bounds: every live edge has exactly one entry whose key equals its
+    // `queued` value, and queued <= cost. A cost that drops is pushed at once (queued = cost);
+    // a cost that rises is left alone, and when the old, lower entry surfaces the edge is
+    // pushed again at its current cost. The popped (key, edge) is therefore always the least
+    // (cost, edge) over live edges: the same greedy order as pushing every change, with far
+    // fewer pushes and pops (a merge mostly raises its neighbours' costs).
     LazyHeap heap;
     {
-      std::vector<HeapEntry> entries(m);
-      for (uint32_t e = 0; e < m; ++e) entries[e] = {initial_cost[e], e};
-      std::vector<float>().swap(initial_cost);
-      heap.assign(std::move(entries));
+      std::vector<uint64_t> keys(m);
+      tbb::parallel_for(size_t(0), m, [&](size_t e) { keys[e] = heap_key(st.edges[e].cost, uint32_t(e)); });
+      heap.assign(keys);
     }
     stats.heap_pushes += m;
     stats.heap_peak_entries = m;
@@ -286,33 +339,55 @@ ClusterTree contract_dual_graph(const TriangleMesh& mesh, const MeshTopology& to
     cpu_start = process_cpu_seconds();
     timer.reset();
     size_t live = m;
-    auto on_new_cost = [&](uint32_t g, float cost) {
-      heap.push({cost, g});
-      ++stats.heap_pushes;
+    auto on_new_cost = [&](uint32_t g, LiveEdge& ge, float cost) {
+      ge.cost = cost;
+      if (cost < ge.queued) {
+        ge.queued = cost;
+        heap.push(heap_key(cost, g));
+        ++stats.heap_pushes;
+      }
     };
     auto on_kill = [&](uint32_t) { --live; };
     while (!heap.empty()) {
-      HeapEntry top = heap.pop();
-      // Stale: the edge died or its cost changed since (equal costs are interchangeable).
-      if (st.edges[top.edge].cost != top.cost) {
+      const uint64_t top = heap.pop();
+      const uint32_t e = key_edge(top);
+      LiveEdge& le = st.edges[e];
+      const float key = key_cost(top);
+      if (!alive(le.cost) || key != le.queued) {  // dead, or superseded by a lower push
         ++stats.stale_pops;
         continue;
       }
+      if (key != le.cost) {  // a lower bound: the cost rose since; queue it at its cost now
+        le.queued = le.cost;
+        heap.push(heap_key(le.cost, e));
+        ++stats.heap_pushes;
+        continue;
+      }
       --live;
-      run_contraction(tree, st, options, frame, inverse_model_area, stats, top.edge, top.cost, on_new_cost, on_kill);
+      run_contraction(tree, st, options, frame, inverse_model_area, stats, e, key, on_new_cost, on_kill);
       stats.heap_peak_entries = std::max(stats.heap_peak_entries, heap.size());
       if (heap.size() > 2 * live + 4096)
-        heap.compact([&](const HeapEntry& e) { return st.edges[e.edge].cost == e.cost; });
+        heap.compact([&](uint64_t k) {
+          const LiveEdge& x = st.edges[key_edge(k)];
+          return alive(x.cost) && x.queued == key_cost(k);
+        });
     }
   } else {
     IndexedHeap heap;
-    heap.assign(std::move(initial_cost));
+    {
+      std::vector<float> costs(m);
+      for (size_t e = 0; e < m; ++e) costs[e] = st.edges[e].cost;
+      heap.assign(std::move(costs));
+    }
     stats.heap_peak_entries = m;
     stats.init_seconds = timer.seconds();
     stats.init_cpu_seconds = process_cpu_seconds() - cpu_start;
     cpu_start = process_cpu_seconds();
     timer.reset();
-    auto on_new_cost = [&](uint32_t g, float cost) { heap.update(g, cost); };
+    auto on_new_cost = [&](uint32_t g, LiveEdge& ge, float cost) {
+      ge.cost = cost;
+      heap.update(g, cost);
+    };
     auto on_kill = [&](uint32_t g) { heap.remove(g); };
     while (!heap.empty()) {
       uint32_t edge = heap.top();
@@ -328,7 +403,7 @@ ClusterTree contract_dual_graph(const TriangleMesh& mesh, const MeshTopology& to
   // Free the contraction's working memory before the boxes take theirs.
   std::vector<Eigen::Quaternionf> frames = std::move(st.frames);
   st = ClusterState();
-  tree.obb.resize(tree.node_count());
+  assign_on_huge_pages(tree.obb, tree.node_count());
   tbb::parallel_for(size_t(0), tree.node_count(), [&](size_t i) { tree.obb[i].axes = frames[i].toRotationMatrix(); });
   for (uint32_t i = 0; i < tree.node_count(); ++i)
     if (tree.parent[i] == kInvalidIndex) tree.roots.push_back(i);
