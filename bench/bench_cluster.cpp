@@ -53,10 +53,10 @@ void run(const std::string& name, const TriangleMesh& mesh, const ClusterOptions
               stats.init_cpu_seconds, stats.clustering_cpu_seconds, stats.boxes_cpu_seconds, cpu, n / cpu * 1e-6);
   std::printf("  peak RSS %.0f MB = %.0f bytes/face (before topology+clustering: %.0f MB)\n", memory_after / 1e6,
               memory_after / n, memory_before / 1e6);
-  std::printf("  %zu merges, %zu cost evaluations (%.2f per merge), %zu heap pushes, %zu stale pops, peak heap %zu, "
-              "%zu parallel edges merged\n",
+  std::printf("  %zu merges, %zu cost evaluations (%.2f per merge), %zu deferred under a bound, %zu heap pushes, "
+              "%zu stale pops, peak heap %zu, %zu parallel edges merged\n",
               stats.contractions, stats.cost_evaluations, double(stats.cost_evaluations) / std::max<size_t>(1, stats.contractions),
-              stats.heap_pushes, stats.stale_pops, stats.heap_peak_entries, stats.parallel_edges_merged);
+              stats.cost_bounds, stats.heap_pushes, stats.stale_pops, stats.heap_peak_entries, stats.parallel_edges_merged);
   for (size_t k : {size_t(100), size_t(1000), size_t(10000)}) {
     if (k > mesh.triangle_count()) continue;
     PartitionQuality q = measure_partition(tree, tree.partition(k));

@@ -57,4 +57,32 @@ inline MergeCost merge_cost(const ClusterQuadric& merged, double merged_perimete
   return cost;
 }
 
+// A lower bound of merge_cost(...).total that needs no eigen-solve, for deferring evaluations
+// (face_clustering.cpp): the contraction queues an edge under this bound and computes the real
+// cost only when the bound reaches the top of the heap. Valid when dir_bias >= 0:
+// - Efit·w = λ_min(Z) of the merged cluster, and Z_merged = Z_a + Z_b + (between-part scatter,
+//   positive semi-definite), so by Weyl's inequality λ_min(Z_merged) >= λ_min(Z_a) + λ_min(Z_b).
+//   fit_floor_sum is that sum (each part's λ_min as the contraction computed it); it is shrunk by
+//   1e-6 relative and 1e-10 absolute (model units², far above the ~1e-15 round-off of computing
+//   λ_min from the quadric sums, and above the float storage of the floors) so the bound stays
+//   below the COMPUTED Efit, not just the exact one;
+// - Edir >= 0, dropped;
+// - the shape term is computed by the same expression as merge_cost, so it is equal bit for bit.
+// Rounding is monotone, so the bound evaluated with the same operation order as merge_cost is
+// <= the computed total.
+inline double merge_cost_lower_bound(double merged_area, double fit_floor_sum, double merged_perimeter,
+                                     double gamma_a, double gamma_b, double inverse_model_area,
+                                     const ClusterOptions& options) {
+  double fit = 0.0;
+  if (merged_area > 0.0) fit = std::max(0.0, fit_floor_sum * (1.0 - 1e-6) / merged_area - 1e-10);
+  const double gamma = irregularity(merged_perimeter, merged_area);
+  if (options.cost == ClusterOptions::Cost::kPaper) {
+    double shape = options.shape_bias != 0.0 ? paper_shape_error(gamma, gamma_a, gamma_b) : 0.0;
+    return fit + options.shape_bias * shape;
+  }
+  double shape = gamma > 0.0 ? gamma - 1.0 : 0.0;
+  double area_fraction = merged_area * inverse_model_area;
+  return area_fraction * (fit + options.shape_bias * shape);
+}
+
 }  // namespace facerad

@@ -1,7 +1,7 @@
 // The two priority queues the greedy contraction can run on, with one order: least cost first,
 // ties broken by the smaller dual edge id (so both produce the same hierarchy, bit for bit).
 //
-// LazyHeap: an 8-ary min-heap of 64-bit keys (cost, edge) packed so that one integer compare is
+// LazyHeap: a sorted run of the initial keys plus an 8-ary min-heap of 64-bit keys (cost, edge) packed so that one integer compare is
 //   the (cost, edge id) order. The eight children of a node fill exactly one 64-byte cache line,
 //   so a pop touches one line per level, log8 n levels (vs log4 n half-lines before, log2 n for a
 //   binary heap): the heap of a 1M-triangle mesh does not fit in cache, its levels are the misses.
@@ -13,6 +13,8 @@
 #include <algorithm>
 #include <bit>
 #include <vector>
+
+#include <tbb/parallel_sort.h>
 
 #include "cluster/huge_pages.h"
 #include "scene/math.h"
@@ -34,18 +36,21 @@ inline float key_cost(uint64_t key) { return cost_from_order_bits(uint32_t(key >
 
 class LazyHeap {
  public:
-  // Bulk load, then heapify in O(n).
-  void assign(const std::vector<uint64_t>& keys) {
-    entries_ = Storage();
-    entries_.reserve(kPad + keys.size() + keys.size() / 4 + 64);
-    advise_huge_pages(entries_.data(), entries_.capacity() * sizeof(uint64_t));
-    entries_.assign(kPad, 0);
-    entries_.insert(entries_.end(), keys.begin(), keys.end());
-    heapify();
+  // Bulk load: the initial keys are sorted once (in parallel) and consumed in order, so the first
+  // pass over the ~1.5 n initial entries is a sequential read instead of heap pops; only keys
+  // pushed later enter the 8-ary heap, which therefore stays a fraction of the size.
+  void assign(std::vector<uint64_t>&& keys) {
+    run_ = std::move(keys);
+    tbb::parallel_sort(run_.begin(), run_.end());
+    cursor_ = 0;
+    heap_ = Storage();
+    heap_.reserve(kPad + run_.size() / 2 + 64);
+    advise_huge_pages(heap_.data(), heap_.capacity() * sizeof(uint64_t));
+    heap_.assign(kPad, 0);
   }
   void push(uint64_t key) {
-    entries_.push_back(key);
-    size_t pos = size() - 1;
+    heap_.push_back(key);
+    size_t pos = heap_size() - 1;
     while (pos > 0) {
       size_t parent = (pos - 1) / kArity;
       uint64_t up = at(parent);
@@ -56,38 +61,51 @@ class LazyHeap {
     at(pos) = key;
   }
   bool empty() const { return size() == 0; }
-  size_t size() const { return entries_.size() - kPad; }
-  uint64_t top() const { return at(0); }
+  size_t size() const { return heap_size() + (run_.size() - cursor_); }
+  uint64_t top() const { return from_run() ? run_[cursor_] : at(0); }
   uint64_t pop() {
+    if (from_run()) return run_[cursor_++];
     uint64_t top = at(0);
-    uint64_t last = entries_.back();
-    entries_.pop_back();
-    if (!empty()) sift_down(0, last);
+    uint64_t last = heap_.back();
+    heap_.pop_back();
+    if (heap_size() > 0) sift_down(0, last);
     return top;
   }
-  // Keeps the keys for which is_live(key) holds and re-heapifies.
+  // pop() then push(key), in one sift when the top was in the heap.
+  void replace_top(uint64_t key) {
+    if (from_run()) {
+      ++cursor_;
+      push(key);
+    } else {
+      sift_down(0, key);
+    }
+  }
+  // Keeps the keys for which is_live(key) holds.
   template <class IsLive>
   void compact(IsLive is_live) {
-    entries_.erase(std::remove_if(entries_.begin() + kPad, entries_.end(), [&](uint64_t k) { return !is_live(k); }),
-                   entries_.end());
-    heapify();
+    run_.erase(std::remove_if(run_.begin(), run_.begin() + cursor_, [](uint64_t) { return true; }),
+               run_.begin() + cursor_);
+    cursor_ = 0;
+    run_.erase(std::remove_if(run_.begin(), run_.end(), [&](uint64_t k) { return !is_live(k); }), run_.end());
+    heap_.erase(std::remove_if(heap_.begin() + kPad, heap_.end(), [&](uint64_t k) { return !is_live(k); }),
+                heap_.end());
+    for (size_t i = heap_size() / kArity + 1; i-- > 0;)
+      if (i < heap_size()) sift_down(i, at(i));
   }
+  size_t heap_size() const { return heap_.size() - kPad; }
 
  private:
   static constexpr size_t kArity = 8;
-  // Logical node i lives at entries_[i + kPad]: the children 8i+1 .. 8i+8 then start at physical
+  // Logical node i lives at heap_[i + kPad]: the children 8i+1 .. 8i+8 then start at physical
   // 8(i+1), a multiple of 8 entries = 64 bytes, i.e. on a cache line boundary.
   static constexpr size_t kPad = 7;
   using Storage = std::vector<uint64_t, AlignedAllocator<uint64_t, 64>>;
 
-  uint64_t& at(size_t i) { return entries_[i + kPad]; }
-  const uint64_t& at(size_t i) const { return entries_[i + kPad]; }
-  void heapify() {
-    for (size_t i = size() / kArity + 1; i-- > 0;)
-      if (i < size()) sift_down(i, at(i));
-  }
+  bool from_run() const { return cursor_ < run_.size() && (heap_size() == 0 || run_[cursor_] < at(0)); }
+  uint64_t& at(size_t i) { return heap_[i + kPad]; }
+  const uint64_t& at(size_t i) const { return heap_[i + kPad]; }
   void sift_down(size_t pos, uint64_t item) {
-    const size_t n = size();
+    const size_t n = heap_size();
     for (;;) {
       size_t first = kArity * pos + 1;
       if (first >= n) break;
@@ -108,7 +126,9 @@ class LazyHeap {
     at(pos) = item;
   }
 
-  Storage entries_;
+  std::vector<uint64_t> run_;  // sorted initial keys, consumed from cursor_
+  size_t cursor_ = 0;
+  Storage heap_;
 };
 
 class IndexedHeap {

@@ -39,7 +39,8 @@ struct ClusterStats {
   size_t orientation_conflict_edges = 0; // two-face edges whose faces disagree in winding (still dual edges)
   size_t parallel_edges_merged = 0;      // dual edges that a contraction made parallel and merged
   size_t contractions = 0;
-  size_t cost_evaluations = 0;
+  size_t cost_evaluations = 0;           // full merge costs (one 3x3 eigen-solve each)
+  size_t cost_bounds = 0;                // lazy heap: neighbour updates queued under a lower bound instead
   size_t heap_pushes = 0;
   size_t stale_pops = 0;                 // lazy heap only
   size_t heap_peak_entries = 0;

@@ -9,6 +9,8 @@
 #include "cluster/huge_pages.h"
 #include "scene/timer.h"
 
+#include <cassert>
+#include <cmath>
 #include <ctime>
 
 namespace facerad {
@@ -34,6 +36,7 @@ struct alignas(32) LiveEdge {
   float length;  // shared boundary length, model units
   float cost;    // current contraction cost; NaN (kDeadEdge) once contracted or merged into a parallel edge
   float queued;  // lazy heap only: the key of this edge's live heap entry, a lower bound of cost
+  uint32_t cost_deferred;  // 1: `cost` is out of date, `queued` is merge_cost_lower_bound (cluster_cost.h)
 };
 static_assert(sizeof(LiveEdge) == 32);
 
@@ -57,6 +60,9 @@ struct SlotLinks {
 struct ClusterState {
   std::vector<SlotSums> sums;
   std::vector<SlotLinks> links;
+  // Per slot, its cluster's λ_min(Z) (area times Efit, model units) as a float no larger than the
+  // computed value: the fit part of merge_cost_lower_bound.
+  std::vector<float> fit_floor;
   std::vector<LiveEdge> edges;
   std::vector<Eigen::Quaternionf> frames;  // per node
 };
@@ -120,9 +126,32 @@ float sanitize(double cost) {
   return cost == cost ? float(cost) + 0.0f : std::numeric_limits<float>::infinity();
 }
 
+// float no larger than v (v >= 0).
+inline float float_below(double v) {
+  float f = float(v);
+  return double(f) > v ? std::nextafter(f, 0.0f) : f;
+}
+
+// The cost of contracting edge e now.
+float edge_cost_now(const ClusterState& st, const LiveEdge& e, double inverse_model_area, const ClusterOptions& options) {
+  const SlotSums& a = st.sums[e.end[0]];
+  const SlotSums& b = st.sums[e.end[1]];
+  double rho = a.perimeter + b.perimeter - 2.0 * e.length;
+  PlaneFit fit;
+  MergeCost c = merge_cost(a.quadric + b.quadric, rho, irregularity(a.perimeter, a.quadric.area),
+                           irregularity(b.perimeter, b.quadric.area), inverse_model_area, options, fit);
+  return sanitize(c.total);
+}
+
+// The heap key of a deferred edge: the lower bound as a float below it (NaN: −∞, still a bound).
+float sanitize_bound(double bound) {
+  return bound == bound ? float_below(bound) + 0.0f : -std::numeric_limits<float>::infinity();
+}
+
 template <class OnNewCost, class OnKill>
 void run_contraction(ClusterTree& tree, ClusterState& st, const ClusterOptions& options, const ModelFrame& frame,
-                     double inverse_model_area, ClusterStats& stats, uint32_t edge, double edge_cost, OnNewCost on_new_cost, OnKill on_kill) {
+                     double inverse_model_area, ClusterStats& stats, uint32_t edge, double edge_cost, bool defer,
+                     OnNewCost on_new_cost, OnKill on_kill) {
   LiveEdge& contracted = st.edges[edge];
   const uint32_t sa = std::min(contracted.end[0], contracted.end[1]);
   const uint32_t sb = std::max(contracted.end[0], contracted.end[1]);
@@ -151,6 +180,7 @@ void run_contraction(ClusterTree& tree, ClusterState& st, const ClusterOptions& 
     if (alive(ge.cost)) {
       uint32_t x = ge.end[1 - side];
       prefetch_sums(st.sums[x]);
+      prefetch(&st.fit_floor[x]);
       st.links[x].mark_step = mark;
       st.links[x].mark_edge = g;
       link(g, side);
@@ -175,6 +205,7 @@ void run_contraction(ClusterTree& tree, ClusterState& st, const ClusterOptions& 
         ++stats.parallel_edges_merged;
       } else {
         prefetch_sums(st.sums[x]);
+        prefetch(&st.fit_floor[x]);
         ge.end[side] = sa;
         link(g, side);
       }
@@ -197,9 +228,12 @@ void run_contraction(ClusterTree& tree, ClusterState& st, const ClusterOptions& 
   tree.children[node] = {node_a, node_b};
   tree.step[node] = step;
   tree.cost[node] = float(edge_cost);
-  store_node(tree, st.frames, node, a.quadric, fit_plane(a.quadric, true), a.perimeter, frame);
+  const PlaneFit merged_fit = fit_plane(a.quadric, true);
+  store_node(tree, st.frames, node, a.quadric, merged_fit, a.perimeter, frame);
+  st.fit_floor[sa] = float_below(merged_fit.min_eigenvalue);
 
-  // New costs for every edge around the merged cluster.
+  // New costs for every edge around the merged cluster: computed now, or (defer) only bounded
+  // from below, the real cost waiting until the bound surfaces in the heap.
   const ClusterQuadric& qa = a.quadric;
   const double gamma_a = irregularity(a.perimeter, qa.area);
   for (uint32_t g = la.head; g != kInvalidIndex;) {
@@ -208,11 +242,19 @@ void run_contraction(ClusterTree& tree, ClusterState& st, const ClusterOptions& 
     uint32_t x = ge.end[1 - side];
     const SlotSums& sx = st.sums[x];
     double rho = a.perimeter + sx.perimeter - 2.0 * ge.length;
-    PlaneFit fit;
-    MergeCost c = merge_cost(qa + sx.quadric, rho, gamma_a, irregularity(sx.perimeter, sx.quadric.area),
-                             inverse_model_area, options, fit);
-    ++stats.cost_evaluations;
-    on_new_cost(g, ge, sanitize(c.total));
+    if (defer) {
+      double bound = merge_cost_lower_bound(qa.area + sx.quadric.area, double(st.fit_floor[sa]) + double(st.fit_floor[x]),
+                                            rho, gamma_a, irregularity(sx.perimeter, sx.quadric.area),
+                                            inverse_model_area, options);
+      ++stats.cost_bounds;
+      on_new_cost(g, ge, sanitize_bound(bound), false);
+    } else {
+      PlaneFit fit;
+      MergeCost c = merge_cost(qa + sx.quadric, rho, gamma_a, irregularity(sx.perimeter, sx.quadric.area),
+                               inverse_model_area, options, fit);
+      ++stats.cost_evaluations;
+      on_new_cost(g, ge, sanitize(c.total), true);
+    }
     g = ge.next[side];
   }
 }
@@ -244,6 +286,7 @@ ClusterTree contract_dual_graph(const TriangleMesh& mesh, const MeshTopology& to
 
     assign_on_huge_pages(st.frames, max_nodes);
     assign_on_huge_pages(st.sums, n);
+    assign_on_huge_pages(st.fit_floor, n, 0.0f);  // a triangle is planar: λ_min = 0
     assign_on_huge_pages(st.links, n, SlotLinks{kInvalidIndex, kInvalidIndex, kInvalidIndex, kInvalidIndex});
     const size_t m = graph.edge_count();
     assign_on_huge_pages(st.edges, m);
@@ -256,6 +299,7 @@ ClusterTree contract_dual_graph(const TriangleMesh& mesh, const MeshTopology& to
         le.length = graph.length[e];
         le.cost = 0;
         le.queued = 0;
+        le.cost_deferred = 0;
       }
     });
     tbb::parallel_for(tbb::blocked_range<uint32_t>(0, n), [&](const tbb::blocked_range<uint32_t>& r) {
@@ -308,13 +352,7 @@ ClusterTree contract_dual_graph(const TriangleMesh& mesh, const MeshTopology& to
   tbb::parallel_for(tbb::blocked_range<size_t>(0, m), [&](const tbb::blocked_range<size_t>& r) {
     for (size_t e = r.begin(); e != r.end(); ++e) {
       LiveEdge& le = st.edges[e];
-      const SlotSums& a = st.sums[le.end[0]];
-      const SlotSums& b = st.sums[le.end[1]];
-      double rho = a.perimeter + b.perimeter - 2.0 * le.length;
-      PlaneFit fit;
-      MergeCost c = merge_cost(a.quadric + b.quadric, rho, irregularity(a.perimeter, a.quadric.area),
-                               irregularity(b.perimeter, b.quadric.area), inverse_model_area, options, fit);
-      le.cost = le.queued = sanitize(c.total);
+      le.cost = le.queued = edge_cost_now(st, le, inverse_model_area, options);
     }
   });
   stats.cost_evaluations += m;
@@ -330,42 +368,56 @@ ClusterTree contract_dual_graph(const TriangleMesh& mesh, const MeshTopology& to
     {
       std::vector<uint64_t> keys(m);
       tbb::parallel_for(size_t(0), m, [&](size_t e) { keys[e] = heap_key(st.edges[e].cost, uint32_t(e)); });
-      heap.assign(keys);
+      heap.assign(std::move(keys));
     }
     stats.heap_pushes += m;
-    stats.heap_peak_entries = m;
+    stats.heap_peak_entries = 0;  // lazy: entries pushed beyond the sorted initial run
     stats.init_seconds = timer.seconds();
     stats.init_cpu_seconds = process_cpu_seconds() - cpu_start;
     cpu_start = process_cpu_seconds();
     timer.reset();
     size_t live = m;
-    auto on_new_cost = [&](uint32_t g, LiveEdge& ge, float cost) {
-      ge.cost = cost;
-      if (cost < ge.queued) {
-        ge.queued = cost;
-        heap.push(heap_key(cost, g));
+    // Deferring needs a lower bound, which needs Edir's weight to be non-negative.
+    const bool defer = options.dir_bias >= 0.0;
+    auto on_new_cost = [&](uint32_t g, LiveEdge& ge, float key, bool exact) {
+      if (exact) ge.cost = key;
+      ge.cost_deferred = !exact;
+      if (key < ge.queued) {
+        ge.queued = key;
+        heap.push(heap_key(key, g));
         ++stats.heap_pushes;
       }
     };
     auto on_kill = [&](uint32_t) { --live; };
     while (!heap.empty()) {
-      const uint64_t top = heap.pop();
+      const uint64_t top = heap.top();
       const uint32_t e = key_edge(top);
       LiveEdge& le = st.edges[e];
       const float key = key_cost(top);
       if (!alive(le.cost) || key != le.queued) {  // dead, or superseded by a lower push
+        heap.pop();
         ++stats.stale_pops;
         continue;
       }
+      if (le.cost_deferred) {  // the bound surfaced: time for the real cost
+        le.cost = edge_cost_now(st, le, inverse_model_area, options);
+        le.cost_deferred = 0;
+        ++stats.cost_evaluations;
+        assert(key <= le.cost);
+      }
       if (key != le.cost) {  // a lower bound: the cost rose since; queue it at its cost now
         le.queued = le.cost;
-        heap.push(heap_key(le.cost, e));
+        heap.replace_top(heap_key(le.cost, e));
         ++stats.heap_pushes;
         continue;
       }
+      heap.pop();
+      // The next candidate's edge record is a likely cache miss: start loading it now, it is
+      // needed right after this contraction.
+      if (!heap.empty()) prefetch(&st.edges[key_edge(heap.top())]);
       --live;
-      run_contraction(tree, st, options, frame, inverse_model_area, stats, e, key, on_new_cost, on_kill);
-      stats.heap_peak_entries = std::max(stats.heap_peak_entries, heap.size());
+      run_contraction(tree, st, options, frame, inverse_model_area, stats, e, key, defer, on_new_cost, on_kill);
+      stats.heap_peak_entries = std::max(stats.heap_peak_entries, heap.heap_size());
       if (heap.size() > 2 * live + 4096)
         heap.compact([&](uint64_t k) {
           const LiveEdge& x = st.edges[key_edge(k)];
@@ -384,7 +436,7 @@ ClusterTree contract_dual_graph(const TriangleMesh& mesh, const MeshTopology& to
     stats.init_cpu_seconds = process_cpu_seconds() - cpu_start;
     cpu_start = process_cpu_seconds();
     timer.reset();
-    auto on_new_cost = [&](uint32_t g, LiveEdge& ge, float cost) {
+    auto on_new_cost = [&](uint32_t g, LiveEdge& ge, float cost, bool) {
       ge.cost = cost;
       heap.update(g, cost);
     };
@@ -393,7 +445,7 @@ ClusterTree contract_dual_graph(const TriangleMesh& mesh, const MeshTopology& to
       uint32_t edge = heap.top();
       float cost = heap.cost(edge);
       heap.remove(edge);
-      run_contraction(tree, st, options, frame, inverse_model_area, stats, edge, cost, on_new_cost, on_kill);
+      run_contraction(tree, st, options, frame, inverse_model_area, stats, edge, cost, false, on_new_cost, on_kill);
     }
   }
   stats.clustering_seconds = timer.seconds();

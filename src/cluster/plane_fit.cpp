@@ -17,6 +17,56 @@ Mat3d frame_around(const Vec3d& n) {
   return frame;
 }
 
+// The eigenvector of Z's smallest eigenvalue, by exactly the arithmetic of Eigen's
+// SelfAdjointEigenSolver::computeDirect (Eigen 3.4, direct_selfadjoint_eigenvalues<3>::run:
+// shift by the mean diagonal, scale into [-1, 1], closed-form roots, kernel of the shifted matrix
+// by the larger of two cross products) but only the one column: the cost of a merge needs the
+// normal, not the frame. When the smallest eigenvalue is not the most distinct one Eigen derives
+// column 0 differently; we return false and the caller runs Eigen itself. So the result is bit
+// for bit Eigen's (the bench's hierarchy hash checks it) at about half the work.
+bool smallest_eigenvector_direct(const Mat3d& mat, Vec3d& out) {
+  using std::sqrt;
+  const double shift = mat.trace() / 3.0;
+  Mat3d scaled = mat.selfadjointView<Eigen::Lower>();
+  scaled.diagonal().array() -= shift;
+  const double scale = scaled.cwiseAbs().maxCoeff();
+  if (scale > 0) scaled /= scale;
+  // computeRoots.
+  const double s_inv3 = 1.0 / 3.0;
+  const double s_sqrt3 = sqrt(3.0);
+  const Mat3d& m = scaled;
+  double c0 = m(0, 0) * m(1, 1) * m(2, 2) + 2.0 * m(1, 0) * m(2, 0) * m(2, 1) - m(0, 0) * m(2, 1) * m(2, 1) -
+              m(1, 1) * m(2, 0) * m(2, 0) - m(2, 2) * m(1, 0) * m(1, 0);
+  double c1 = m(0, 0) * m(1, 1) - m(1, 0) * m(1, 0) + m(0, 0) * m(2, 2) - m(2, 0) * m(2, 0) + m(1, 1) * m(2, 2) -
+              m(2, 1) * m(2, 1);
+  double c2 = m(0, 0) + m(1, 1) + m(2, 2);
+  double c2_over_3 = c2 * s_inv3;
+  double a_over_3 = (c2 * c2_over_3 - c1) * s_inv3;
+  a_over_3 = std::max(a_over_3, 0.0);
+  double half_b = 0.5 * (c0 + c2_over_3 * (2.0 * c2_over_3 * c2_over_3 - c1));
+  double q = a_over_3 * a_over_3 * a_over_3 - half_b * half_b;
+  q = std::max(q, 0.0);
+  double rho = sqrt(a_over_3);
+  double theta = std::atan2(sqrt(q), half_b) * s_inv3;
+  double cos_theta = std::cos(theta);
+  double sin_theta = std::sin(theta);
+  const double root0 = c2_over_3 - rho * (cos_theta + s_sqrt3 * sin_theta);
+  const double root1 = c2_over_3 - rho * (cos_theta - s_sqrt3 * sin_theta);
+  const double root2 = c2_over_3 + 2.0 * rho * cos_theta;
+  if (!((root2 - root0) > Eigen::NumTraits<double>::epsilon())) return false;  // Eigen: identity (or NaN)
+  if (root2 - root1 > root1 - root0) return false;  // Eigen solves column 2 first
+  // extract_kernel of scaled − root0·I.
+  Mat3d tmp = scaled;
+  tmp.diagonal().array() -= root0;
+  Eigen::Index i0;
+  tmp.diagonal().cwiseAbs().maxCoeff(&i0);
+  Vec3d representative = tmp.col(i0);
+  Vec3d k0 = representative.cross(tmp.col((i0 + 1) % 3)), k1 = representative.cross(tmp.col((i0 + 2) % 3));
+  double n0 = k0.squaredNorm(), n1 = k1.squaredNorm();
+  out = n0 > n1 ? Vec3d(k0 / sqrt(n0)) : Vec3d(k1 / sqrt(n1));
+  return true;
+}
+
 }  // namespace
 
 PlaneFit fit_plane(const ClusterQuadric& q, bool with_frame) {
@@ -31,8 +81,11 @@ PlaneFit fit_plane(const ClusterQuadric& q, bool with_frame) {
   const Vec3d b = q.b();
   Mat3d z = q.second_moment.full() - (b * b.transpose()) / q.area;
   Eigen::SelfAdjointEigenSolver<Mat3d> solver;
-  solver.computeDirect(z, with_frame ? Eigen::ComputeEigenvectors : Eigen::ComputeEigenvectors);
-  Vec3d n = solver.eigenvectors().col(0);
+  Vec3d n;
+  if (with_frame || !smallest_eigenvector_direct(z, n)) {
+    solver.computeDirect(z, Eigen::ComputeEigenvectors);
+    n = solver.eigenvectors().col(0);
+  }
   double len = n.norm();
   if (!(len > 0.0) || !n.allFinite()) {
     // Numerically hopeless Z (cannot happen for finite input, kept as a guard): use the mean normal.

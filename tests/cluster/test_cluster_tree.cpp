@@ -179,6 +179,36 @@ TEST(ClusterTree, LazyAndIndexedHeapsBuildTheSameHierarchy) {
   EXPECT_EQ(lazy_stats.contractions, sphere.triangle_count() - 1);
   EXPECT_GT(lazy_stats.stale_pops, 0u);
   EXPECT_EQ(indexed_stats.stale_pops, 0u);
+  // The lazy heap defers most re-evaluations under a lower bound (cluster_cost.h); the indexed
+  // heap evaluates every cost at once. An invalid bound would pop an edge out of order and the
+  // trees would differ.
+  EXPECT_GT(lazy_stats.cost_bounds, 0u);
+  EXPECT_LT(lazy_stats.cost_evaluations, indexed_stats.cost_evaluations);
+}
+
+TEST(ClusterTree, DeferredCostsKeepTheGreedyOrderForEveryCostVariant) {
+  // The bound must hold for every term mix: fit-dominated (no shape, no direction), direction
+  // only, the paper's literal cost (negative shape terms), a bumpy mesh, a mesh with flat sides
+  // (Efit exactly 0) and a hostile mix of components.
+  TriangleMesh bumpy = test::make_sphere(3, 0.3f);
+  TriangleMesh mixed = test::make_paraboloid();
+  test::append_mesh(mixed, test::make_cube());
+  std::vector<ClusterOptions> variants(5);
+  variants[1].shape_bias = 0;
+  variants[2].shape_bias = 0;
+  variants[2].dir_bias = 0;
+  variants[3].cost = ClusterOptions::Cost::kPaper;
+  variants[4].dir_bias = 10;
+  variants[4].shape_bias = 0.1;
+  for (const TriangleMesh* mesh : {&bumpy, &mixed}) {
+    for (size_t v = 0; v < variants.size(); ++v) {
+      ClusterOptions indexed = variants[v];
+      indexed.heap = ClusterOptions::Heap::kIndexed;
+      ClusterTree a = cluster(*mesh, variants[v]), b = cluster(*mesh, indexed);
+      EXPECT_EQ(a.children, b.children) << "variant " << v;
+      EXPECT_EQ(a.cost, b.cost) << "variant " << v;
+    }
+  }
 }
 
 TEST(ClusterTree, PartitionFollowsTheGreedyOrder) {
