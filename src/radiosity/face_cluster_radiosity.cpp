@@ -56,6 +56,8 @@ class FcrSolver {
     gathered_.resize(n, zero_channel_vectors());
     total_.resize(n, zero_channel_vectors());
     power_.resize(n, zero_channel_vectors());
+    arriving_.resize(n, 0.0f);
+    arriving_total_.resize(n, 0.0f);
     estimate_.resize(n, 0.0f);
     for (size_t e = old; e < n; ++e) {
       const uint32_t p = h_.parent[e];
@@ -63,6 +65,7 @@ class FcrSolver {
       // radiosity estimate for it is the parent's.
       if (p != kInvalidIndex && p < old) {
         total_[e] = total_[p];
+        arriving_total_[e] = arriving_total_[p];
         estimate_[e] = frontier_estimate(uint32_t(e), total_[e]);
       }
     }
@@ -86,6 +89,19 @@ class FcrSolver {
       reflected += kLuminance[c] * m.reflectance_area[c] * e_c;
     }
     return (luminance(m.emitted_power_w) + reflected) / m.area_m2;
+  }
+
+  // Reflected power the receiver's vector sum may lose (W, luminance). Ẽ adds the links' vectors
+  // before any face clamps max(0, n·Ẽ): light arriving from opposite sides cancels, and a face
+  // that sees only one of the sides gets too little (a box lit from behind and from the front
+  // shows a black front). The cancelled irradiance is Σ|Ẽ_link| − |Σ Ẽ_link|; about half of the
+  // faces (those facing the cancelled part) miss it, hence the factor 1/2. Planar elements never
+  // lose: their links are zero unless they face the receiver's front, so n·Ẽ sums exactly.
+  float cancellation_loss(uint32_t e) const {
+    if (is_planar(h_.kind[e])) return 0.0f;
+    float magnitude = 0;
+    for (int c = 0; c < 3; ++c) magnitude += kLuminance[c] * total_[e][c].norm();
+    return 0.5f * reflectance_of(e) * h_.moments[e].area_m2 * std::max(0.0f, arriving_total_[e] - magnitude);
   }
 
   int rays_for(uint32_t s, uint32_t r) const {
@@ -167,6 +183,13 @@ class FcrSolver {
       };
       if (folded(s) || folded(r)) bound = std::numeric_limits<float>::infinity();
     }
+    // A link into a curved receiver that other links light from other sides: its part of the
+    // vector sum may cancel (cancellation_loss); split the receiver while that loss exceeds ε.
+    if (bound <= epsilon && !is_planar(h_.kind[r]) && h_.can_split(r) && float(options_.inexact_link_penalty) * cancellation_loss(r) > epsilon &&
+        !receiver_faces_source(h_, s, r)) {
+      d.action = Action::kSplitReceiver;
+      return d;
+    }
     if (bound <= epsilon) return accept(c, rays_cast);
     const SplitChoice choice = choose_split(h_, s, r);
     if (choice == SplitChoice::kNone) return accept(c, rays_cast);
@@ -197,6 +220,10 @@ class FcrSolver {
   std::vector<Link> previous_;  // links_ + dormant_ of the last round, while refining
   std::vector<uint32_t> receiver_starts_;  // CSR over links_ grouped by receiver
   std::vector<ChannelVectors> gathered_, total_, power_;
+  // Non-planar receivers: Σ over the links arriving at the element of |Ẽ_link| (luminance), and
+  // that pushed down the hierarchy like Ẽ. Against |Ẽ| it measures the irradiance the vector sum
+  // cancels (cancellation_loss).
+  std::vector<float> arriving_, arriving_total_;
   std::vector<float> estimate_;
   size_t rays_total_ = 0;
 };
@@ -325,27 +352,46 @@ size_t FcrSolver::solve(double& reflected_power) {
   double previous = -1;
   size_t sweep = 0;
   for (; sweep < size_t(std::max(1, options_.max_iterations)); ++sweep) {
-    tbb::parallel_for(size_t(0), n, [&](size_t e) { gathered_[e] = zero_channel_vectors(); });
+    tbb::parallel_for(size_t(0), n, [&](size_t e) {
+      gathered_[e] = zero_channel_vectors();
+      arriving_[e] = 0.0f;
+    });
     const size_t groups = receiver_starts_.size() - 1;
     tbb::parallel_for(tbb::blocked_range<size_t>(0, groups, 16), [&](const tbb::blocked_range<size_t>& range) {
       for (size_t g = range.begin(); g != range.end(); ++g) {
         const uint32_t lo = receiver_starts_[g], hi = receiver_starts_[g + 1];
         ChannelVectors sum = zero_channel_vectors();
+        const uint32_t r = links_[lo].receiver;
+        const bool planar = is_planar(h_.kind[r]);
+        float arriving = 0;
         for (uint32_t i = lo; i < hi; ++i) {
           const Link& link = links_[i];
           const uint32_t s = link.source;
           const Vec3f normal = is_planar(h_.kind[s]) ? h_.face_normal[h_.node[s]] : Vec3f::Zero();
-          gather_link(link, power_[s], h_.moments[s].area_m2, normal, sum);
+          if (planar) {
+            gather_link(link, power_[s], h_.moments[s].area_m2, normal, sum);
+            continue;
+          }
+          ChannelVectors one = zero_channel_vectors();
+          gather_link(link, power_[s], h_.moments[s].area_m2, normal, one);
+          for (int c = 0; c < 3; ++c) {
+            sum[c] += one[c];
+            arriving += kLuminance[c] * one[c].norm();
+          }
         }
-        gathered_[links_[lo].receiver] = sum;
+        gathered_[r] = sum;
+        arriving_[r] = arriving;
       }
     });
     // Push: ids grow from parent to child.
     for (size_t e = 0; e < n; ++e) {
       const uint32_t p = h_.parent[e];
       total_[e] = gathered_[e];
-      if (p != kInvalidIndex)
+      arriving_total_[e] = arriving_[e];
+      if (p != kInvalidIndex) {
         for (int c = 0; c < 3; ++c) total_[e][c] += total_[p][c];
+        arriving_total_[e] += arriving_total_[p];
+      }
     }
     pull(reflected_power);
     const double change = std::abs(reflected_power - previous);

@@ -25,17 +25,30 @@ float projected_area_bound(const ElementHierarchy& h, uint32_t e, const Vec3f& o
   return h.moments[e].area_m2 * std::cos(angle);
 }
 
+namespace {
+
+// Every face of e faces every direction within `spread` of w.
+bool faces_all(const ElementHierarchy& h, uint32_t e, const Vec3f& w, float spread) {
+  const float beta = std::acos(std::clamp(h.cone[e].axis.dot(w), -1.0f, 1.0f));
+  return beta + cone_half_angle(h.cone[e]) + spread <= 0.5f * kPi;
+}
+
+}  // namespace
+
 bool link_is_vector_exact(const ElementHierarchy& h, uint32_t s, uint32_t r) {
   const Vec3f d = h.centroid[r] - h.centroid[s];
   const float distance = d.norm();
   if (!(distance > 0)) return false;
   const Vec3f omega = d / distance;
   const float spread = spread_of(h, s, r, distance);
-  auto faces = [&](uint32_t e, const Vec3f& w) {
-    const float beta = std::acos(std::clamp(h.cone[e].axis.dot(w), -1.0f, 1.0f));
-    return beta + cone_half_angle(h.cone[e]) + spread <= 0.5f * kPi;
-  };
-  return faces(s, omega) && faces(r, -omega);
+  return faces_all(h, s, omega, spread) && faces_all(h, r, -omega, spread);
+}
+
+bool receiver_faces_source(const ElementHierarchy& h, uint32_t s, uint32_t r) {
+  const Vec3f d = h.centroid[r] - h.centroid[s];
+  const float distance = d.norm();
+  if (!(distance > 0)) return false;
+  return faces_all(h, r, -d / distance, spread_of(h, s, r, distance));
 }
 
 float link_power_bound(const ElementHierarchy& h, uint32_t source, uint32_t receiver, float source_radiosity,

@@ -45,6 +45,9 @@ float projected_area_bound(const ElementHierarchy& h, uint32_t e, const Vec3f& o
 // True when the vector model is exact for the link (every face of each end faces the other end).
 bool link_is_vector_exact(const ElementHierarchy& h, uint32_t s, uint32_t r);
 
+// True when every face of the receiver r faces every point of s (the receiver end of the above).
+bool receiver_faces_source(const ElementHierarchy& h, uint32_t s, uint32_t r);
+
 // ρ_r · B̂_s · A_up,s · A_up,r / (π d² + A_s): an upper bound on the reflected power the link's
 // error can affect (W, luminance). Infinite when the centroids coincide.
 float link_power_bound(const ElementHierarchy& h, uint32_t source, uint32_t receiver, float source_radiosity,

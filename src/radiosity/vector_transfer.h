@@ -15,8 +15,15 @@ inline bool is_null_link(const Link& link) { return link.vector.isZero() || (lin
 
 // Ẽ_r += transfer(P⃗_s), per channel. P⃗_s is the source's power vector, A_s and n_s its area
 // and (planar) normal.
-inline void gather_link(const Link& link, const ChannelVectors& source_power, float source_area_m2,
-                        const Vec3f& source_normal, ChannelVectors& irradiance) {
+// π × the radiant intensity of a cluster toward the unit direction ω, per channel: the vector
+// model's max(0, P⃗·ω), P⃗ = Σ B_f A_f n_f. Exact for a flat cluster; it radiates only |P⃗| of the
+// cluster's Σ B_f A_f in total, which is why the oracle never links folded clusters. (An
+// isotropic remainder (Σ B_f A_f − |P⃗|)/4 on top conserves that power, but it also shines from
+// faces that face away — through a thin wall into a dark room — and did not change the Cornell
+// box's means measurably: not used.) Solver and final gather both call this.
+inline float cluster_intensity_pi(const Vec3f& power, const Vec3f& omega) { return std::max(0.0f, power.dot(omega)); }
+
+inline void gather_link(const Link& link, const ChannelVectors& source_power, float source_area_m2, const Vec3f& source_normal, ChannelVectors& irradiance) {
   if (link.kind == LinkKind::kPolygon) {
     const float inv_area = source_area_m2 > 0 ? 1.0f / source_area_m2 : 0.0f;
     for (int c = 0; c < 3; ++c) {
@@ -25,7 +32,7 @@ inline void gather_link(const Link& link, const ChannelVectors& source_power, fl
     }
   } else {
     for (int c = 0; c < 3; ++c) {
-      const float toward = std::max(0.0f, source_power[c].dot(link.vector));
+      const float toward = cluster_intensity_pi(source_power[c], link.vector);
       irradiance[c] -= (link.gain * toward) * link.vector;
     }
   }
