@@ -18,10 +18,11 @@ TEST(FcrCornell, SurfaceMeansMatchThePathTracerAndConverge) {
   RayScene rays(scene.mesh);
   ClusterTree tree = balanced_cluster_tree(scene);
 
-  // 40 000 points per surface: the test asserts every compared mean's standard error is under
-  // 1.2% (measured: ≤ 0.75%, the ceiling's), so the reference's own 2σ error is ≤ 2.4% of the
-  // 5% tolerance below; the floor and walls are much tighter (≤ 0.5%).
-  PathTracedMeans reference = object_mean_radiance_path_traced(scene, rays, 40000, 7);
+  // 200 000 points per surface (a few seconds), as the progressive test: every compared mean's
+  // standard error is asserted under 0.5% (measured ≤ 0.35%, the ceiling's), so the reference's own
+  // 2σ error is ≤ 1% of the 3% tolerance below. (With 40 000 points the ceiling's reference was
+  // 1.4% high by chance, which alone ate half of the budget.)
+  PathTracedMeans reference = object_mean_radiance_path_traced(scene, rays, 200000, 7);
 
   // Mean |relative error| over all surfaces and channels, for a sequence of decreasing ε.
   const double errors[] = {2e-3, 5e-4, 1.25e-4};
@@ -39,17 +40,16 @@ TEST(FcrCornell, SurfaceMeansMatchThePathTracerAndConverge) {
       for (int c = 0; c < 3; ++c) {
         const double ref = reference.mean[o][c], se = reference.standard_error[o][c], value = got[o][c];
         ASSERT_GT(ref, 0.0);
-        EXPECT_LT(se, 0.012 * ref) << scene.objects[o].name << " channel " << c << ": reference too noisy";
+        EXPECT_LT(se, 0.005 * ref) << scene.objects[o].name << " channel " << c << ": reference too noisy";
         sum += std::abs(value / ref - 1.0);
         ++count;
         if (error == errors[2]) {
           std::printf("%-12s ch%d  path traced %9.4f ± %.4f  fcr %9.4f  (%+.2f%%)\n", scene.objects[o].name.c_str(), c,
                       ref, se, value, 100.0 * (value / ref - 1.0));
-          // NOT YET the issue's 3%: measured worst is −4.1% (ceiling, short block: surfaces lit
-          // mostly indirectly, through cluster links whose vector transfer loses power). 5% is
-          // what the solver achieves today at this ε; tightening it to 3% is open work (see the
-          // report on issue 4). Every surface is below the reference, never above.
-          EXPECT_NEAR(value, ref, 0.05 * ref) << scene.objects[o].name << " channel " << c;
+          // The issue's 3%. Measured at this ε: worst −2.7% (ceiling, lit only indirectly), every
+          // surface below the reference (fcr is 1–2% below progressive radiosity on every
+          // surface, at any ε down to 1e-5: an open question, see the issue 4 note).
+          EXPECT_NEAR(value, ref, 0.03 * ref) << scene.objects[o].name << " channel " << c;
         }
       }
     }
