@@ -64,7 +64,7 @@ struct ClusterState {
   // computed value: the fit part of merge_cost_lower_bound.
   std::vector<float> fit_floor;
   std::vector<LiveEdge> edges;
-  std::vector<Eigen::Quaternionf> frames;  // per node
+  std::vector<Eigen::Quaternionf> frames;  // per internal node (node − face_count)
 };
 
 inline int side_of(const LiveEdge& e, uint32_t slot) { return e.end[0] == slot ? 0 : 1; }
@@ -77,7 +77,7 @@ inline void prefetch_sums(const SlotSums& s) {
   prefetch(p + 128);
 }
 
-void store_node(ClusterTree& tree, std::vector<Eigen::Quaternionf>& frames, uint32_t node, const ClusterQuadric& q, const PlaneFit& fit, double perimeter,
+void store_node(ClusterTree& tree, uint32_t node, const ClusterQuadric& q, const PlaneFit& fit, double perimeter,
                 const ModelFrame& frame) {
   const double s = frame.scale;
   tree.area[node] = float(q.area * s * s);
@@ -89,9 +89,34 @@ void store_node(ClusterTree& tree, std::vector<Eigen::Quaternionf>& frames, uint
   Vec3d an = q.area_normal();
   double len = an.norm();
   tree.mean_normal[node] = len > 0.0 ? Vec3f((an / len).cast<float>()) : Vec3f::Zero();
-  // The PCA frame, as a unit quaternion (16 bytes instead of the Obb's 60) until the
-  // contraction's working memory is gone and the boxes are allocated.
-  frames[node] = Eigen::Quaternionf(fit.frame.cast<float>()).normalized();
+}
+
+// The PCA frame, as a unit quaternion (16 bytes instead of the Obb's 60) until the
+// contraction's working memory is gone and the boxes are allocated.
+Eigen::Quaternionf frame_quaternion(const PlaneFit& fit) { return Eigen::Quaternionf(fit.frame.cast<float>()).normalized(); }
+
+// A leaf's plane is its triangle's own plane (exact, not a fit); the PCA frame still orders its
+// in-plane axes. Deterministic in the triangle, so the boxes recompute it instead of storing it.
+PlaneFit leaf_fit(const ClusterQuadric& q, const Vec3d& p0, const Vec3d& p1, const Vec3d& p2) {
+  PlaneFit fit = fit_plane(q, true);
+  Vec3d cross = (p1 - p0).cross(p2 - p0);
+  double len = cross.norm();
+  if (len > 0.0) {
+    Vec3d normal = cross / len;
+    Vec3d major = fit.frame.col(0) - fit.frame.col(0).dot(normal) * normal;
+    if (major.norm() > 1e-9) {
+      major.normalize();
+    } else {
+      major = (p1 - p0).normalized();
+    }
+    fit.normal = normal;
+    fit.frame.col(0) = major;
+    fit.frame.col(1) = normal.cross(major);
+    fit.frame.col(2) = normal;
+    fit.d = -normal.dot((p0 + p1 + p2) / 3.0);
+    fit.min_eigenvalue = 0.0;
+  }
+  return fit;
 }
 
 void resize_nodes(ClusterTree& tree, size_t nodes) {
@@ -229,7 +254,8 @@ void run_contraction(ClusterTree& tree, ClusterState& st, const ClusterOptions& 
   tree.step[node] = step;
   tree.cost[node] = float(edge_cost);
   const PlaneFit merged_fit = fit_plane(a.quadric, true);
-  store_node(tree, st.frames, node, a.quadric, merged_fit, a.perimeter, frame);
+  store_node(tree, node, a.quadric, merged_fit, a.perimeter, frame);
+  st.frames[step] = frame_quaternion(merged_fit);
   st.fit_floor[sa] = float_below(merged_fit.min_eigenvalue);
 
   // New costs for every edge around the merged cluster: computed now, or (defer) only bounded
@@ -284,10 +310,8 @@ ClusterTree contract_dual_graph(const TriangleMesh& mesh, const MeshTopology& to
     stats.non_manifold_edges_skipped = graph.non_manifold_edges;
     stats.orientation_conflict_edges = graph.orientation_conflicts;
 
-    assign_on_huge_pages(st.frames, max_nodes);
-    assign_on_huge_pages(st.sums, n);
-    assign_on_huge_pages(st.fit_floor, n, 0.0f);  // a triangle is planar: λ_min = 0
-    assign_on_huge_pages(st.links, n, SlotLinks{kInvalidIndex, kInvalidIndex, kInvalidIndex, kInvalidIndex});
+    // The edges first, then the graph's copies of them go before the per-slot arrays come
+    // (the peak of the whole build is here).
     const size_t m = graph.edge_count();
     assign_on_huge_pages(st.edges, m);
     tbb::parallel_for(tbb::blocked_range<size_t>(0, m), [&](const tbb::blocked_range<size_t>& r) {
@@ -302,6 +326,11 @@ ClusterTree contract_dual_graph(const TriangleMesh& mesh, const MeshTopology& to
         le.cost_deferred = 0;
       }
     });
+    std::vector<float>().swap(graph.length);
+    assign_on_huge_pages(st.frames, max_nodes - n);
+    assign_on_huge_pages(st.sums, n);
+    assign_on_huge_pages(st.fit_floor, n, 0.0f);  // a triangle is planar: λ_min = 0
+    assign_on_huge_pages(st.links, n, SlotLinks{kInvalidIndex, kInvalidIndex, kInvalidIndex, kInvalidIndex});
     tbb::parallel_for(tbb::blocked_range<uint32_t>(0, n), [&](const tbb::blocked_range<uint32_t>& r) {
       for (uint32_t t = r.begin(); t != r.end(); ++t) {
         // Each slot's adjacency list in increasing edge order; every (edge, side) link is
@@ -319,27 +348,7 @@ ClusterTree contract_dual_graph(const TriangleMesh& mesh, const MeshTopology& to
         st.sums[t].quadric = ClusterQuadric::triangle(p0, p1, p2);
         st.sums[t].perimeter = graph.face_perimeter[t];
         st.links[t].node = t;
-        // A leaf's plane is its triangle's own plane (exact, not a fit); the PCA frame still
-        // orders its in-plane axes.
-        PlaneFit fit = fit_plane(st.sums[t].quadric, true);
-        Vec3d cross = (p1 - p0).cross(p2 - p0);
-        double len = cross.norm();
-        if (len > 0.0) {
-          Vec3d normal = cross / len;
-          Vec3d major = fit.frame.col(0) - fit.frame.col(0).dot(normal) * normal;
-          if (major.norm() > 1e-9) {
-            major.normalize();
-          } else {
-            major = (p1 - p0).normalized();
-          }
-          fit.normal = normal;
-          fit.frame.col(0) = major;
-          fit.frame.col(1) = normal.cross(major);
-          fit.frame.col(2) = normal;
-          fit.d = -normal.dot((p0 + p1 + p2) / 3.0);
-          fit.min_eigenvalue = 0.0;
-        }
-        store_node(tree, st.frames, t, st.sums[t].quadric, fit, st.sums[t].perimeter, frame);
+        store_node(tree, t, st.sums[t].quadric, leaf_fit(st.sums[t].quadric, p0, p1, p2), st.sums[t].perimeter, frame);
       }
     });
   }
@@ -456,7 +465,17 @@ ClusterTree contract_dual_graph(const TriangleMesh& mesh, const MeshTopology& to
   std::vector<Eigen::Quaternionf> frames = std::move(st.frames);
   st = ClusterState();
   assign_on_huge_pages(tree.obb, tree.node_count());
-  tbb::parallel_for(size_t(0), tree.node_count(), [&](size_t i) { tree.obb[i].axes = frames[i].toRotationMatrix(); });
+  tbb::parallel_for(tbb::blocked_range<uint32_t>(0, uint32_t(tree.node_count())), [&](const tbb::blocked_range<uint32_t>& r) {
+    for (uint32_t i = r.begin(); i != r.end(); ++i) {
+      if (i >= n) {
+        tree.obb[i].axes = frames[i - n].toRotationMatrix();
+        continue;
+      }
+      Vec3d p0 = frame.to_model(mesh.corner(i, 0)), p1 = frame.to_model(mesh.corner(i, 1)),
+            p2 = frame.to_model(mesh.corner(i, 2));
+      tree.obb[i].axes = frame_quaternion(leaf_fit(ClusterQuadric::triangle(p0, p1, p2), p0, p1, p2)).toRotationMatrix();
+    }
+  });
   for (uint32_t i = 0; i < tree.node_count(); ++i)
     if (tree.parent[i] == kInvalidIndex) tree.roots.push_back(i);
   stats.roots = tree.roots.size();
