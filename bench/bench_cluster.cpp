@@ -1,7 +1,10 @@
 // Face clustering at scale: a generated ~1M-triangle displaced subdivided sphere (and every mesh
 // found in ../shared/meshes). Prints the time of each phase, faces per second, peak memory, the
 // contraction counters, the heap comparison (lazy vs indexed) and OBB tightness.
-//   build/bench/bench_cluster [--levels 8] [--skip-shared] [--heap-compare]
+//   build/bench/bench_cluster [--levels 8] [--geodesic F] [--skip-shared] [--heap-compare]
+// --geodesic F adds a bumpy geodesic sphere of 20·F² triangles (F = 224: 1,003,520, the issue's
+// "1M"). Peak RSS is reset before each mesh (/proc/self/clear_refs), so every mesh reports its
+// own peak: mesh + topology + hierarchy, everything the process holds at that moment.
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
@@ -12,6 +15,7 @@
 #include "cluster/face_clustering.h"
 #include "cluster/partition_quality.h"
 #include "scene/mesh_topology.h"
+#include "scene/procedural_mesh.h"
 #include "scene/scene_loader.h"
 #include "scene/timer.h"
 
@@ -32,7 +36,16 @@ uint64_t hierarchy_hash(const ClusterTree& tree) {
   return h;
 }
 
+// Resets the kernel's peak-RSS mark (VmHWM) to the current RSS (Linux ≥ 4.0; harmless if refused).
+void reset_peak_memory() {
+  if (FILE* f = std::fopen("/proc/self/clear_refs", "w")) {
+    std::fputs("5", f);
+    std::fclose(f);
+  }
+}
+
 void run(const std::string& name, const TriangleMesh& mesh, const ClusterOptions& options, bool tightness) {
+  reset_peak_memory();
   size_t memory_before = peak_memory_bytes();
   Timer timer;
   MeshTopology topology = build_topology(mesh);
@@ -86,10 +99,11 @@ void run(const std::string& name, const TriangleMesh& mesh, const ClusterOptions
 }  // namespace
 
 int main(int argc, char** argv) {
-  int levels = 8;
+  int levels = 8, geodesic = 0;
   bool skip_shared = false, heap_compare = false;
   for (int i = 1; i < argc; ++i) {
     if (!std::strcmp(argv[i], "--levels") && i + 1 < argc) levels = std::atoi(argv[++i]);
+    else if (!std::strcmp(argv[i], "--geodesic") && i + 1 < argc) geodesic = std::atoi(argv[++i]);
     else if (!std::strcmp(argv[i], "--skip-shared")) skip_shared = true;
     else if (!std::strcmp(argv[i], "--heap-compare")) heap_compare = true;
   }
@@ -99,6 +113,13 @@ int main(int argc, char** argv) {
               peak_memory_bytes() / 1e6);
   ClusterOptions options;
   run("displaced sphere", sphere, options, true);
+  if (geodesic > 0) {
+    SphereShape shape;
+    shape.bumps = {{Vec3f(1, 0, 0), 5.0f, 0.09f, 1.0f}, {Vec3f(0, 0.6f, 0.8f), 7.0f, 0.06f, 2.0f}};
+    SurfaceMesh surface = facerad::make_sphere(shape, geodesic);
+    TriangleMesh mesh = test::make_mesh(std::move(surface.positions), std::move(surface.indices));
+    run("bumpy geodesic sphere", mesh, options, true);
+  }
   if (heap_compare) {
     ClusterOptions indexed = options;
     indexed.heap = ClusterOptions::Heap::kIndexed;
