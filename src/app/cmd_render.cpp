@@ -28,6 +28,7 @@
 #include "scene/ray_scene.h"
 #include "scene/scene_loader.h"
 #include "scene/timer.h"
+#include "scene/two_sided.h"
 
 namespace facerad::app {
 namespace {
@@ -203,13 +204,27 @@ MethodResult render_fcr(const RenderInputs& in) {
   const RenderSettings& s = in.settings;
   MethodResult out;
   Timer phase;
-  const MeshTopology topology = build_topology(in.scene.mesh);
-  const ClusterTree tree = build_cluster_tree(in.scene.mesh, topology);
+  // Two-sided faces (MGF's default) are solved and displayed as twin one-sided faces on a doubled
+  // scene with its own ray scene (scene/two_sided.h); the displays show a face's back as its twin.
+  std::optional<TwoSidedSplit> split;
+  std::optional<RayScene> split_rays;
+  if (has_two_sided_triangles(in.scene)) {
+    split.emplace(split_two_sided(in.scene));
+    split_rays.emplace(split->scene.mesh);
+    out.phase_seconds.emplace_back("two-sided", phase.seconds());
+    out.statistics.push_back("two-sided: " + std::to_string(split->scene.mesh.triangle_count() - split->user_triangle_count) +
+                             " triangles solved as twin one-sided faces");
+    phase.reset();
+  }
+  const Scene& scene = split ? split->scene : in.scene;
+  const RayScene& rays = split ? *split_rays : in.rays;
+  const MeshTopology topology = build_topology(scene.mesh);
+  const ClusterTree tree = build_cluster_tree(scene.mesh, topology);
   out.phase_seconds.emplace_back("cluster", phase.seconds());
   FcrOptions options;
   options.error = s.fcr_error;
   options.rays = s.fcr_rays;
-  const FcrResult result = solve_face_cluster_radiosity_detailed(in.scene, tree, in.rays, options);
+  const FcrResult result = solve_face_cluster_radiosity_detailed(scene, tree, rays, options);
   const RadiositySolution& solution = result.solution;
   out.phase_seconds.insert(out.phase_seconds.end(), solution.stats.phase_seconds.begin(),
                            solution.stats.phase_seconds.end());
@@ -223,7 +238,8 @@ MethodResult render_fcr(const RenderInputs& in) {
   display.aov = parse_aov_list(s.aov);
   display.tree = &tree;
   display.cluster_count = s.aov_clusters;
-  DisplayResult shown = display_solution(in.scene, in.rays, in.camera, solution, &result, display);
+  if (split) display.twin = split->twin;
+  DisplayResult shown = display_solution(scene, rays, in.camera, solution, &result, display);
   out.image = std::move(shown.image);
   out.layers = std::move(shown.layers);
   out.phase_seconds.insert(out.phase_seconds.end(), shown.phase_seconds.begin(), shown.phase_seconds.end());

@@ -14,6 +14,7 @@
 //    → x), received as max(0, P⃗_s·d̂)·max(0, −d̂·n)/(π r² + A_s), the solver's bounded point law.
 #pragma once
 #include <cstddef>
+#include <span>
 #include <vector>
 
 #include "radiosity/face_cluster_radiosity.h"
@@ -22,6 +23,7 @@
 #include "scene/camera.h"
 #include "scene/ray_scene.h"
 #include "scene/scene.h"
+#include "scene/two_sided.h"
 
 namespace facerad {
 
@@ -34,6 +36,8 @@ struct GatherOptions {
   // default: exact per-pixel shadows for every link.
   bool trust_unoccluded_links = false;
   int tile_size = 16;
+  // Two-sided faces split by split_two_sided (scene/two_sided.h): per triangle its twin, or empty.
+  std::span<const uint32_t> twin;
 };
 
 struct GatherStats {

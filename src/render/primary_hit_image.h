@@ -12,13 +12,15 @@
 #include "render/image.h"
 #include "render/sampling.h"
 #include "scene/ray_scene.h"
+#include "scene/two_sided.h"
 
 namespace facerad {
 
-// shade(const RayHit&) -> Rgb radiance leaving the hit point toward the camera.
+// shade(const RayHit&) -> Rgb radiance leaving the hit point toward the camera. `twin` (scene/two_sided.h):
+// a hit on the back of a triangle that has a twin is shaded as the twin's front.
 template <class ShadeHit>
 Image render_primary_hits(const Camera& camera, const RayScene& rays, int samples_per_pixel, uint64_t seed,
-                          const ShadeHit& shade) {
+                          const ShadeHit& shade, std::span<const uint32_t> twin = {}) {
   const int spp = std::max(1, samples_per_pixel);
   Image image(camera.width, camera.height, 3);
   const CameraRays camera_rays(camera, spp);
@@ -30,7 +32,9 @@ Image render_primary_hits(const Camera& camera, const RayScene& rays, int sample
       for (int i = 0; i < spp; ++i) {
         RayHit hit;
         const Vec3f direction = camera_rays.direction(x, y, i, rng);
-        if (rays.intersect(camera_rays.eye(), direction, 0.0f, infinity, hit)) sum += shade(hit);
+        if (!rays.intersect(camera_rays.eye(), direction, 0.0f, infinity, hit)) continue;
+        face_the_viewer(twin, hit);
+        sum += shade(hit);
       }
       image.set_rgb(x, y, sum / float(spp));
     }

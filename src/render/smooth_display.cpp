@@ -54,14 +54,14 @@ std::vector<Rgb> smooth_corner_radiosity(const Scene& scene, const RadiositySolu
 }
 
 Image render_smooth(const Scene& scene, const RayScene& rays, const Camera& camera, const RadiositySolution& solution,
-                    int samples_per_pixel, float crease_angle_deg) {
+                    int samples_per_pixel, float crease_angle_deg, std::span<const uint32_t> twin) {
   const std::vector<Rgb> corner = smooth_corner_radiosity(scene, solution, crease_angle_deg);
   return render_primary_hits(camera, rays, samples_per_pixel, 0x736d6f6fULL, [&](const RayHit& hit) -> Rgb {
     if (!hit.front_facing) return flat_radiance(scene, solution, hit.triangle, false);
     const size_t c = 3 * size_t(hit.triangle);
     const Rgb b = (1.0f - hit.u - hit.v) * corner[c] + hit.u * corner[c + 1] + hit.v * corner[c + 2];
     return b / kPi;
-  });
+  }, twin);
 }
 
 }  // namespace facerad

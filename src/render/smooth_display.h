@@ -6,6 +6,7 @@
 // into the floor it meets at 90°, and the lit side of a thin wall never averages with its dark
 // back (the back faces point the other way: 180° apart).
 #pragma once
+#include <span>
 #include <vector>
 
 #include "radiosity/radiosity_solution.h"
@@ -23,6 +24,6 @@ std::vector<Rgb> smooth_corner_radiosity(const Scene& scene, const RadiositySolu
 // Box-filtered pixels of samples_per_pixel stratified camera rays; back faces and background
 // black (one-sided), two-sided materials show their flat back radiosity.
 Image render_smooth(const Scene& scene, const RayScene& rays, const Camera& camera, const RadiositySolution& solution,
-                    int samples_per_pixel, float crease_angle_deg = 30.0f);
+                    int samples_per_pixel, float crease_angle_deg = 30.0f, std::span<const uint32_t> twin = {});
 
 }  // namespace facerad

@@ -2,6 +2,7 @@
 // it hits (the back of a one-sided face, and the background, are black). No interpolation, so the
 // picture shows exactly the elements the solver produced.
 #pragma once
+#include <span>
 #include <string>
 #include <vector>
 
@@ -29,7 +30,7 @@ inline Rgb flat_radiance(const Scene& scene, const RadiositySolution& solution, 
 // Parallel over rows; each pixel's jitter comes from its own RNG stream, so the image is
 // deterministic.
 Image render_flat(const Scene& scene, const RayScene& rays, const Camera& camera, const RadiositySolution& solution,
-                  int samples_per_pixel);
+                  int samples_per_pixel, std::span<const uint32_t> twin = {});
 
 }  // namespace facerad
 
@@ -50,6 +51,7 @@ struct DisplayOptions {
   AovRequest aov;
   const ClusterTree* tree = nullptr;  // cluster AOV: the tree and the partition size K
   size_t cluster_count = 64;
+  std::span<const uint32_t> twin;  // two-sided faces as twins (scene/two_sided.h); empty: none
 };
 
 struct DisplayResult {
