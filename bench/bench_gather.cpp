@@ -1,9 +1,14 @@
 // Final gather speed: the Cornell box at 512×512, 1 sample per pixel, 1 visibility ray per link
-// (time after the solve, primary and visibility rays/s), and any further scene given at
-// 1920×1080. With --images DIR it also writes the 256×256 side-by-side pictures
-// (DIR/cornell-{pathtraced,gather,smooth,flat}.png: 1024 spp reference, 16 pixel samples each).
-//   build/bench/bench_gather [--images DIR] [extra_scene ...]
+// (time after the solve, primary and visibility rays/s), then a lit room (4 × 4 × 3 m, ceiling
+// light) with a bumpy procedural statue of N triangles (default 1M) at 1920×1080, and any further
+// scene file given, also at 1920×1080. With --images DIR it also writes the 256×256 side-by-side
+// pictures (DIR/cornell-{pathtraced,gather,smooth,flat}.png: 1024 spp reference, 16 pixel
+// samples each).
+//   build/bench/bench_gather [--images DIR] [--statue N | --no-statue] [--share S] [--roulette R] [--trust]
+//                            [extra_scene ...]
+// --share S: GatherOptions::traced_share (0 = re-evaluate every link, the slow exact gather).
 #include <cstdio>
+#include <ctime>
 #include <cstdlib>
 #include <cstring>
 #include <string>
@@ -17,15 +22,75 @@
 #include "render/smooth_display.h"
 #include "render/solution_display.h"
 #include "scene/mesh_topology.h"
+#include "scene/procedural_mesh.h"
 #include "scene/ray_scene.h"
 #include "scene/scene_loader.h"
 #include "scene/timer.h"
 
 using namespace facerad;
 
-static void bench_scene(const std::string& path, int width, int height, const char* images) {
+namespace {
+
+float g_share = GatherOptions{}.traced_share;
+float g_roulette = GatherOptions{}.roulette_share;
+bool g_trust = false;
+
+uint32_t add_material(Scene& scene, const char* name, const Rgb& rho, const Rgb& le) {
+  Material m;
+  m.name = name;
+  m.reflectance = rho;
+  m.emission_radiance = le;
+  scene.materials.push_back(m);
+  return uint32_t(scene.materials.size() - 1);
+}
+
+void add_surface(Scene& scene, const char* name, const SurfaceMesh& mesh, uint32_t material) {
+  SceneObject o;
+  o.name = name;
+  o.source = "generated";
+  o.first_triangle = uint32_t(scene.mesh.triangle_count());
+  o.triangle_count = uint32_t(mesh.triangle_count());
+  const uint32_t base = uint32_t(scene.mesh.positions.size());
+  scene.mesh.positions.insert(scene.mesh.positions.end(), mesh.positions.begin(), mesh.positions.end());
+  for (size_t t = 0; t < mesh.triangle_count(); ++t) {
+    for (int k = 0; k < 3; ++k) scene.mesh.indices.push_back(base + mesh.indices[3 * t + k]);
+    scene.mesh.material.push_back(material);
+    scene.mesh.object.push_back(uint32_t(scene.objects.size()));
+    scene.mesh.source_face.push_back(uint32_t(t));
+  }
+  scene.objects.push_back(o);
+}
+
+// The lit room of bench_fcr (inward walls, a 1 × 1 m ceiling light box, a bumpy sphere statue of
+// ~`triangles`), with a camera in a corner looking at the statue.
+Scene lit_room(size_t triangles) {
+  Scene scene;
+  scene.path = "generated:lit-room-" + std::to_string(triangles);
+  const uint32_t wall = add_material(scene, "wall", Rgb(0.7f, 0.7f, 0.6f), Rgb::Zero());
+  const uint32_t light = add_material(scene, "light", Rgb::Constant(0.5f), Rgb::Constant(10.0f));
+  const uint32_t statue = add_material(scene, "statue", Rgb(0.6f, 0.5f, 0.4f), Rgb::Zero());
+  SurfaceMesh room = make_box(Vec3f(-2, -2, 0), Vec3f(2, 2, 3));
+  flip_orientation(room);  // fronts inward
+  add_surface(scene, "room", room, wall);
+  SurfaceMesh lamp = make_box(Vec3f(-0.5f, -0.5f, 2.9f), Vec3f(0.5f, 0.5f, 2.95f));
+  add_surface(scene, "light", lamp, light);
+  SphereShape shape;
+  shape.radius_m = 0.6f;
+  shape.bumps = {{Vec3f(1, 0, 0), 9.0f, 0.05f, 0.0f}, {Vec3f(0, 0.6f, 0.8f), 13.0f, 0.03f, 1.0f}};
+  SurfaceMesh sphere = make_sphere(shape, sphere_frequency_for(triangles));
+  scale_and_translate(sphere, Vec3f::Ones(), Vec3f(0.3f, 0.2f, 0.8f));
+  add_surface(scene, "statue", sphere, statue);
+  Camera camera;
+  camera.eye = Vec3f(-1.8f, -1.8f, 1.6f);
+  camera.look_at = Vec3f(0.3f, 0.2f, 0.8f);
+  camera.up = Vec3f(0, 0, 1);
+  camera.fov_y_deg = 60;
+  scene.camera = camera;
+  return scene;
+}
+
+void bench_scene(Scene scene, int width, int height, const char* images) {
   Timer timer;
-  Scene scene = load_scene(path);
   RayScene rays(scene.mesh);
   ClusterTree tree = build_cluster_tree(scene.mesh, build_topology(scene.mesh));
   const double prep = timer.seconds();
@@ -36,16 +101,23 @@ static void bench_scene(const std::string& path, int width, int height, const ch
   camera.width = width;
   camera.height = height;
   GatherOptions options;
-  options.trust_unoccluded_links = std::getenv("BENCH_GATHER_TRUST") != nullptr;
+  options.trust_unoccluded_links = g_trust;
+  options.traced_share = g_share;
+  options.roulette_share = g_roulette;
   GatherStats stats;
   timer.reset();
+  const std::clock_t cpu_start = std::clock();  // process CPU time, all threads: honest under load
   Image image = render_gather(scene, rays, camera, result, options, &stats);
   const double gather = timer.seconds();
-  std::printf("%s: %zu triangles, load+bvh+cluster %.2f s, solve %.2f s (%zu elements, %zu links)\n", path.c_str(),
-              scene.mesh.triangle_count(), prep, solve, result.hierarchy.element_count(), result.links.size());
-  std::printf("  gather %dx%d 1 spp 1 ray/link: %.3f s (setup %.3f s, pixels %.3f s); %.2f M primary rays/s, "
-              "%.2f M visibility rays/s (%.1f per pixel)\n",
-              width, height, gather, stats.setup_seconds, stats.render_seconds,
+  const double gather_cpu = double(std::clock() - cpu_start) / CLOCKS_PER_SEC;
+  std::printf("%s: %zu triangles, bvh+cluster %.2f s, solve %.2f s (%zu elements, %zu links: %zu traced, %zu folded "
+              "at share %g, roulette %g%s)\n",
+              scene.path.c_str(), scene.mesh.triangle_count(), prep, solve, result.hierarchy.element_count(),
+              result.links.size(), stats.traced_links, stats.folded_links, double(g_share), double(g_roulette),
+              g_trust ? ", V=1 links trusted" : "");
+  std::printf("  gather %dx%d 1 spp 1 ray/link: %.3f s wall, %.3f s CPU (setup %.3f s, pixels %.3f s); "
+              "%.2f M primary rays/s, %.2f M visibility rays/s (%.1f per pixel)\n",
+              width, height, gather, gather_cpu, stats.setup_seconds, stats.render_seconds,
               1e-6 * double(stats.primary_rays) / stats.render_seconds,
               1e-6 * double(stats.visibility_rays) / stats.render_seconds,
               double(stats.visibility_rays) / double(stats.primary_rays));
@@ -66,14 +138,23 @@ static void bench_scene(const std::string& path, int width, int height, const ch
   std::printf("  wrote %s/cornell-{pathtraced,gather,smooth,flat}.png\n", dir.c_str());
 }
 
+}  // namespace
+
 int main(int argc, char** argv) {
   const char* images = nullptr;
+  size_t statue = 1000000;
   std::vector<std::string> extra;
   for (int i = 1; i < argc; ++i) {
     if (!std::strcmp(argv[i], "--images") && i + 1 < argc) images = argv[++i];
+    else if (!std::strcmp(argv[i], "--statue") && i + 1 < argc) statue = size_t(std::atoll(argv[++i]));
+    else if (!std::strcmp(argv[i], "--no-statue")) statue = 0;
+    else if (!std::strcmp(argv[i], "--share") && i + 1 < argc) g_share = float(std::atof(argv[++i]));
+    else if (!std::strcmp(argv[i], "--roulette") && i + 1 < argc) g_roulette = float(std::atof(argv[++i]));
+    else if (!std::strcmp(argv[i], "--trust")) g_trust = true;
     else extra.push_back(argv[i]);
   }
-  bench_scene(std::string(FACERAD_SOURCE_DIR) + "/scenes/cornell-box/cornell-box.json", 512, 512, images);
-  for (const std::string& path : extra) bench_scene(path, 1920, 1080, nullptr);
+  bench_scene(load_scene(std::string(FACERAD_SOURCE_DIR) + "/scenes/cornell-box/cornell-box.json"), 512, 512, images);
+  if (statue > 0) bench_scene(lit_room(statue), 1920, 1080, nullptr);
+  for (const std::string& path : extra) bench_scene(load_scene(path), 1920, 1080, nullptr);
   return 0;
 }

@@ -32,9 +32,33 @@ std::array<float, 3> barycentric(const std::array<Vec3f, 3>& t, const Vec3f& p) 
   return {1.0f - b1 - b2, b1, b2};
 }
 
+// A link's vector irradiance at its receiver in the solution (exactly what the solver gathers).
+ChannelVectors solver_link_irradiance(const FcrResult& result, const Link& link) {
+  const ElementHierarchy& h = result.hierarchy;
+  const uint32_t s = link.source;
+  const Vec3f normal = is_planar(h.kind[s]) ? h.face_normal[h.node[s]] : Vec3f::Zero();
+  ChannelVectors e = zero_channel_vectors();
+  gather_link(link, result.power[s], h.moments[s].area_m2, normal, e);
+  return e;
+}
+
+// How much light a vector irradiance brings to element r, as one number: the luminance of n·Ẽ
+// for a planar element, of |Ẽ| (the most any face of it can get) for a cluster.
+float irradiance_strength(const ElementHierarchy& h, uint32_t r, const ChannelVectors& e) {
+  constexpr float kLuminance[3] = {0.2126f, 0.7152f, 0.0722f};
+  float sum = 0.0f;
+  if (is_planar(h.kind[r])) {
+    const Vec3f& n = h.face_normal[h.node[r]];
+    for (int ch = 0; ch < 3; ++ch) sum += kLuminance[ch] * std::max(0.0f, n.dot(e[ch]));
+  } else {
+    for (int ch = 0; ch < 3; ++ch) sum += kLuminance[ch] * e[ch].norm();
+  }
+  return sum;
+}
+
 }  // namespace
 
-GatherContext make_gather_context(const Scene& scene, const FcrResult& result) {
+GatherContext make_gather_context(const Scene& scene, const FcrResult& result, const GatherOptions& options) {
   const ElementHierarchy& h = result.hierarchy;
   const size_t ne = h.element_count();
   const size_t nf = scene.mesh.triangle_count();
@@ -43,17 +67,54 @@ GatherContext make_gather_context(const Scene& scene, const FcrResult& result) {
   c.scene = &scene;
   c.result = &result;
 
-  // Links grouped by receiver (counting sort, stable, so the gather order is the solver's).
+  // Traced or folded: a link is traced when it brings at least traced_share of its receiver's
+  // total irradiance in the solution (result.irradiance is Ẽ pushed down to the element, i.e.
+  // what its pixels receive on average). A folded link adds its solver irradiance to its
+  // receiver's folded vector.
+  const float share = std::max(0.0f, options.traced_share);
+  const bool have_totals = result.irradiance.size() >= ne;
+  const float roulette = std::max(share, options.roulette_share);
+  std::vector<float> probability(result.links.size(), 1.0f);
+  c.folded_irradiance.assign(ne, zero_channel_vectors());
+  if (share > 0.0f) {
+    for (size_t i = 0; i < result.links.size(); ++i) {
+      const Link& link = result.links[i];
+      const uint32_t r = link.receiver;
+      if (r >= ne || link.source >= ne) continue;
+      const ChannelVectors e = solver_link_irradiance(result, link);
+      const float total = have_totals ? irradiance_strength(h, r, result.irradiance[r]) : 0.0f;
+      const float strength = irradiance_strength(h, r, e);
+      if (strength >= share * total && total > 0.0f) continue;
+      // Folded; a roulette candidate (traced with probability ∝ its strength) when enabled.
+      probability[i] = options.roulette_share > 0.0f && total > 0.0f ? strength / (roulette * total) : 0.0f;
+      for (int ch = 0; ch < 3; ++ch) c.folded_irradiance[r][ch] += e[ch];
+    }
+    // Push: ids grow from parent to child, so one forward sweep sums every chain.
+    for (uint32_t e = 0; e < ne; ++e) {
+      const uint32_t p = h.parent[e];
+      if (p != kInvalidIndex)
+        for (int ch = 0; ch < 3; ++ch) c.folded_irradiance[e][ch] += c.folded_irradiance[p][ch];
+    }
+  }
+
+  // Traced links grouped by receiver (counting sort, stable, so the gather order is the solver's).
   c.link_begin.assign(ne + 1, 0);
-  for (const Link& link : result.links)
-    if (link.receiver < ne) ++c.link_begin[link.receiver + 1];
+  for (size_t i = 0; i < result.links.size(); ++i)
+    if (probability[i] > 0.0f && result.links[i].receiver < ne) ++c.link_begin[result.links[i].receiver + 1];
   for (size_t e = 0; e < ne; ++e) c.link_begin[e + 1] += c.link_begin[e];
   c.link_order.resize(c.link_begin[ne]);
   std::vector<uint32_t> cursor(c.link_begin.begin(), c.link_begin.end() - 1);
   for (uint32_t i = 0; i < result.links.size(); ++i) {
     const uint32_t r = result.links[i].receiver;
-    if (r < ne) c.link_order[cursor[r]++] = i;
+    if (probability[i] > 0.0f && r < ne) c.link_order[cursor[r]++] = i;
   }
+  c.trace_probability.resize(c.link_order.size());
+  for (size_t li = 0; li < c.link_order.size(); ++li) c.trace_probability[li] = probability[c.link_order[li]];
+  c.receiver_link_count.assign(ne, 0);
+  for (const Link& link : result.links)
+    if (link.receiver < ne) ++c.receiver_link_count[link.receiver];
+  c.traced_links = size_t(std::count(probability.begin(), probability.end(), 1.0f));
+  c.folded_links = result.links.size() - c.traced_links;
 
   // Each triangle's deepest materialised element: the leaves of the materialised hierarchy
   // partition the faces (children cover their parent's face range), except that sub-triangles
@@ -99,9 +160,56 @@ uint32_t GatherContext::leaf_at(uint32_t t, const Vec3f& p) const {
 size_t GatherContext::gathered_link_count(uint32_t leaf) const {
   size_t count = 0;
   const ElementHierarchy& h = result->hierarchy;
-  for (uint32_t e = leaf; e != kInvalidIndex; e = h.parent[e]) count += link_begin[e + 1] - link_begin[e];
+  for (uint32_t e = leaf; e != kInvalidIndex; e = h.parent[e]) count += receiver_link_count[e];
   return count;
 }
+
+namespace {
+
+// Irradiance at x (normal n) from link's whole source if nothing blocked it; zero when the
+// source sends nothing toward x.
+Rgb unoccluded_transfer(const GatherContext& context, const Link& link, const Vec3f& x, const Vec3f& n) {
+  const FcrResult& result = *context.result;
+  const ElementHierarchy& h = result.hierarchy;
+  const uint32_t s = link.source;
+  if (link.kind == LinkKind::kPolygon && is_planar(h.kind[s])) {
+    const Rgb& radiosity = context.planar_radiosity[s];
+    if (!(radiosity.maxCoeff() > 0.0f)) return Rgb::Zero();
+    const std::array<Vec3f, 3>& tri = h.corners[s];
+    const Vec3f& ns = h.face_normal[h.node[s]];
+    if (!(ns.dot(x - tri[0]) > 0.0f)) return Rgb::Zero();  // x is behind the one-sided source
+    const Vec3d xd = x.cast<double>(), nd = n.cast<double>();
+    const Vec3d in[3] = {tri[0].cast<double>(), tri[1].cast<double>(), tri[2].cast<double>()};
+    // Clip to x's front half-space only when the source straddles it (the common case, a source
+    // wholly in front, needs no clipping; wholly behind sends nothing).
+    const double h0 = nd.dot(in[0] - xd), h1 = nd.dot(in[1] - xd), h2 = nd.dot(in[2] - xd);
+    if (h0 <= 0.0 && h1 <= 0.0 && h2 <= 0.0) return Rgb::Zero();
+    Vec3d clipped[4];
+    const Vec3d* polygon = in;
+    int count = 3;
+    if (!(h0 > 0.0 && h1 > 0.0 && h2 > 0.0)) {
+      count = clip_polygon_to_halfspace(in, 3, nd, xd, clipped);
+      polygon = clipped;
+    }
+    if (count < 3) return Rgb::Zero();
+    const double form_factor = nd.dot(polygon_vector_form_factor(xd, polygon, count));
+    if (!(form_factor > 0.0)) return Rgb::Zero();
+    return radiosity * float(form_factor);
+  }
+  const Vec3f d = x - h.centroid[s];
+  const float r2 = d.squaredNorm();
+  if (!(r2 > 0.0f)) return Rgb::Zero();
+  const Vec3f dir = d / std::sqrt(r2);
+  const float cos_receiver = -dir.dot(n);
+  if (!(cos_receiver > 0.0f)) return Rgb::Zero();
+  const float gain = cos_receiver / (kPi * r2 + h.moments[s].area_m2);
+  Rgb transfer;
+  for (int ch = 0; ch < 3; ++ch)
+    transfer[ch] = gain * cluster_intensity_pi(result.power[s][ch], dir);
+  return transfer;
+}
+
+}  // namespace
 
 Rgb gather_irradiance(const GatherContext& context, const RayScene& rays, uint32_t t, uint32_t leaf, const Vec3f& x,
                       const Vec3f& n, const GatherOptions& options, Pcg32& rng, size_t& visibility_rays) {
@@ -110,43 +218,22 @@ Rgb gather_irradiance(const GatherContext& context, const RayScene& rays, uint32
   const int k = std::clamp(options.rays_per_link, 1, kMaxRaysPerLink);
   std::array<SurfaceSample, kMaxRaysPerLink> from, to;
   for (int i = 0; i < k; ++i) from[i] = SurfaceSample{x, n, t};
-  const Vec3d xd = x.cast<double>(), nd = n.cast<double>();
 
-  Rgb irradiance = Rgb::Zero();
+  // The folded links: the solver's vector irradiance, received with this point's normal.
+  Rgb irradiance;
+  const ChannelVectors& folded = context.folded_irradiance[leaf];
+  for (int ch = 0; ch < 3; ++ch) irradiance[ch] = n.dot(folded[ch]);
   for (uint32_t r = leaf; r != kInvalidIndex; r = h.parent[r]) {
     for (uint32_t li = context.link_begin[r], end = context.link_begin[r + 1]; li < end; ++li) {
+      // A roulette link (probability p < 1) is folded; chosen, it adds (traced − solver)/p, so
+      // its expected contribution is the traced one (unbiased) and unchosen it costs nothing.
+      const float probability = context.trace_probability[li];
+      if (probability < 1.0f && !(rng.next_float() < probability)) continue;
       const Link& link = result.links[context.link_order[li]];
       const uint32_t s = link.source;
-      Rgb transfer;  // irradiance at x from the whole source if nothing blocked it
-      bool planar_source = link.kind == LinkKind::kPolygon && is_planar(h.kind[s]);
-      if (planar_source) {
-        const Rgb& radiosity = context.planar_radiosity[s];
-        if (!(radiosity.maxCoeff() > 0.0f)) continue;
-        const std::array<Vec3f, 3>& tri = h.corners[s];
-        const Vec3f& ns = h.face_normal[h.node[s]];
-        if (!(ns.dot(x - tri[0]) > 0.0f)) continue;  // x is behind the one-sided source
-        const Vec3d in[3] = {tri[0].cast<double>(), tri[1].cast<double>(), tri[2].cast<double>()};
-        Vec3d clipped[4];
-        const int count = clip_polygon_to_halfspace(in, 3, nd, xd, clipped);
-        if (count < 3) continue;
-        const double form_factor = nd.dot(polygon_vector_form_factor(xd, clipped, count));
-        if (!(form_factor > 0.0)) continue;
-        transfer = radiosity * float(form_factor);
-      } else {
-        const Vec3f d = x - h.centroid[s];
-        const float r2 = d.squaredNorm();
-        if (!(r2 > 0.0f)) continue;
-        const Vec3f dir = d / std::sqrt(r2);
-        const float cos_receiver = -dir.dot(n);
-        if (!(cos_receiver > 0.0f)) continue;
-        const float gain = cos_receiver / (kPi * r2 + h.moments[s].area_m2);
-        for (int ch = 0; ch < 3; ++ch) transfer[ch] = gain * std::max(0.0f, result.power[s][ch].dot(dir));
-        if (!(transfer.maxCoeff() > 0.0f)) continue;
-      }
-
-      float visibility = 1.0f;
-      if (!(options.trust_unoccluded_links && link.visibility >= 1.0f)) {
-        if (planar_source) {
+      Rgb contribution = unoccluded_transfer(context, link, x, n);
+      if (contribution.maxCoeff() > 0.0f && !(options.trust_unoccluded_links && link.visibility >= 1.0f)) {
+        if (link.kind == LinkKind::kPolygon && is_planar(h.kind[s])) {
           const std::array<Vec3f, 3>& tri = h.corners[s];
           sample_triangle(tri[0], tri[1], tri[2], h.face_normal[h.node[s]], h.node[s], rng,
                           std::span<SurfaceSample>(to.data(), size_t(k)));
@@ -159,14 +246,19 @@ Rgb gather_irradiance(const GatherContext& context, const RayScene& rays, uint32
             to[i] = SurfaceSample{p, face != kInvalidIndex ? h.face_normal[face] : Vec3f::Zero(), face};
           }
         }
-        visibility = unoccluded_fraction(rays, std::span<const SurfaceSample>(from.data(), size_t(k)),
-                                         std::span<const SurfaceSample>(to.data(), size_t(k)));
+        contribution *= unoccluded_fraction(rays, std::span<const SurfaceSample>(from.data(), size_t(k)),
+                                            std::span<const SurfaceSample>(to.data(), size_t(k)));
         visibility_rays += size_t(k);
       }
-      irradiance += visibility * transfer;
+      if (probability < 1.0f) {
+        const ChannelVectors solver = solver_link_irradiance(result, link);
+        for (int ch = 0; ch < 3; ++ch) contribution[ch] -= n.dot(solver[ch]);
+        contribution /= probability;
+      }
+      irradiance += contribution;
     }
   }
-  return irradiance;
+  return irradiance.cwiseMax(0.0f);
 }
 
 Rgb gather_radiance(const GatherContext& context, const RayScene& rays, uint32_t t, const Vec3f& x,
@@ -185,7 +277,7 @@ Image render_gather(const Scene& scene, const RayScene& rays, const Camera& came
   if (result.hierarchy.face_normal.size() != scene.mesh.triangle_count())
     throw std::runtime_error("render_gather: the solution does not match the scene's triangles");
   Timer setup;
-  const GatherContext context = make_gather_context(scene, result);
+  const GatherContext context = make_gather_context(scene, result, options);
   const double setup_seconds = setup.seconds();
 
   Timer render;
@@ -208,9 +300,7 @@ Image render_gather(const Scene& scene, const RayScene& rays, const Camera& came
               RayHit hit;
               const Vec3f direction = camera_rays.direction(px, y, i, camera_rng);
               ++primary;
-              if (!rays.intersect(camera_rays.eye(), direction, 0.0f, infinity, hit)) continue;
-              face_the_viewer(options.twin, hit);  // a two-sided face's back is its twin's front
-              if (!hit.front_facing) continue;
+              if (!rays.intersect(camera_rays.eye(), direction, 0.0f, infinity, hit) || !hit.front_facing) continue;
               const Vec3f x = camera_rays.eye() + hit.t * direction;
               sum += gather_radiance(context, rays, hit.triangle, x, options, rng, visibility);
             }
@@ -225,6 +315,8 @@ Image render_gather(const Scene& scene, const RayScene& rays, const Camera& came
     stats->visibility_rays = visibility_total;
     stats->setup_seconds = setup_seconds;
     stats->render_seconds = render.seconds();
+    stats->traced_links = context.traced_links;
+    stats->folded_links = context.folded_links;
   }
   return image;
 }

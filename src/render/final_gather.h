@@ -6,12 +6,18 @@
 // The links stored at ancestors are exactly the light that reaches x's part of the hierarchy, so
 // shadow edges come from the per-pixel rays, not from the element boundaries, and light cannot
 // leak across an element that straddles a wall: each ray from x sees the wall.
+// Links that carry less than GatherOptions::traced_share of their receiver's irradiance are not
+// re-evaluated but folded into one vector irradiance per element (see GatherContext), and each
+// folded link is traced anyway with a probability proportional to its strength (Russian
+// roulette with the solver's value as control variate: unbiased). The cost per pixel is then
+// the few strong links plus a few roulette ones, not the ~170 links of the whole chain.
 //
 //  kPolygon links (planar source, uniform radiosity B_s = max(0, n_s·P⃗_s)/A_s): B_s · F(x) with
 //    F(x) the exact point-to-polygon form factor (form_factor.h) of the source clipped to x's
 //    front half-space.
-//  kPoint links (cluster source, far field): intensity max(0, P⃗_s·d̂)/π toward d̂ (source centroid
-//    → x), received as max(0, P⃗_s·d̂)·max(0, −d̂·n)/(π r² + A_s), the solver's bounded point law.
+//  kPoint links (cluster source, far field): π × intensity I(d̂) = cluster_intensity_pi(P⃗_s, d̂)
+//    = max(0, P⃗_s·d̂) toward d̂ (source centroid → x, vector_transfer.h), received as
+//    I·max(0, −d̂·n)/(π r² + A_s), the solver's bounded point law.
 #pragma once
 #include <cstddef>
 #include <span>
@@ -23,7 +29,6 @@
 #include "scene/camera.h"
 #include "scene/ray_scene.h"
 #include "scene/scene.h"
-#include "scene/two_sided.h"
 
 namespace facerad {
 
@@ -35,9 +40,21 @@ struct GatherOptions {
   // visible from the whole receiver element as far as the solver's rays could tell). Off by
   // default: exact per-pixel shadows for every link.
   bool trust_unoccluded_links = false;
+  // A link is re-evaluated per pixel (transfer at x, own visibility rays) when it carries at
+  // least this fraction of its receiver's irradiance in the solution; the weaker links are
+  // folded into one vector irradiance per element (the solver's transfer and visibility, dotted
+  // with the pixel's normal: no rays). 0 re-evaluates every link. See make_gather_context.
+  float traced_share = 0.05f;
+  // Russian roulette on the folded links (unbiased): a folded link of strength share σ is also
+  // traced with probability σ / roulette_share, and then adds (traced − solver)/probability. The
+  // folded light then converges to the per-pixel one with pixel samples, at ~(folded share /
+  // roulette_share) extra rays per sample. 0: no roulette (folded links keep the solver's value).
+  // The defaults (0.05, 0.2) were measured on the Cornell box (tests/render/test_gather.cpp,
+  // bench_gather, 16 pixel samples × 4 rays, away from the emitter): 18.7 visibility rays per
+  // pixel instead of 172 for the exact gather, relative RMSE against the path tracer 3.8%
+  // instead of 3.35%; (0.02, 0.1): 35 rays, 3.6%; folding without roulette at 0.02: 25 rays, 4.9%.
+  float roulette_share = 0.2f;
   int tile_size = 16;
-  // Two-sided faces split by split_two_sided (scene/two_sided.h): per triangle its twin, or empty.
-  std::span<const uint32_t> twin;
 };
 
 struct GatherStats {
@@ -45,29 +62,45 @@ struct GatherStats {
   size_t visibility_rays = 0;
   double setup_seconds = 0;   // link lists, leaf lookup
   double render_seconds = 0;  // the pixel loop
+  size_t traced_links = 0, folded_links = 0;  // the split of the solution's links
 };
 
-// Everything the per-pixel gather reads, precomputed once from an FcrResult: links grouped by
-// receiver (CSR), each mesh triangle's deepest materialised element, and per-element source
-// radiosity for planar sources.
+// Everything the per-pixel gather reads, precomputed once from an FcrResult: the re-evaluated
+// ("traced") links grouped by receiver (CSR), the folded vector irradiance of all other links,
+// each mesh triangle's deepest materialised element, and per-element source radiosity for planar
+// sources.
+//
+// Why folding is accurate: a link's light is the solver's vector transfer (link.h) times its
+// visibility V; a folded link keeps exactly that, so its pixels get what the flat solution gives
+// them. Only where a link is strong can its variation inside the element (a shadow edge, a
+// gradient of direct light) show; those links are traced. The split is by the link's share of
+// its receiver's total irradiance Ẽ in the solution.
 struct GatherContext {
   const Scene* scene = nullptr;
   const FcrResult* result = nullptr;
-  std::vector<uint32_t> link_begin;        // per element + 1: links of receiver e are [begin[e], begin[e+1])
+  std::vector<uint32_t> link_begin;        // per element + 1: traced links of receiver e are [begin[e], begin[e+1])
   std::vector<uint32_t> link_order;        // indices into result->links, grouped by receiver
+  std::vector<float> trace_probability;    // per entry of link_order: 1 traced, < 1 roulette (folded)
   std::vector<uint32_t> triangle_element;  // per mesh triangle: its deepest materialised element
   std::vector<Rgb> planar_radiosity;       // per element (planar only): max(0, n·P⃗)/A per channel
+  // Per element: Σ of the folded links' vector irradiance at the element and all its ancestors
+  // (the solver's push), so a pixel reads one vector per channel: E_folded = n·folded[leaf].
+  std::vector<ChannelVectors> folded_irradiance;
+  std::vector<uint32_t> receiver_link_count;  // per element: all its links (traced + folded)
+  size_t traced_links = 0, folded_links = 0;
 
   // The leaf element holding point p on mesh triangle t (descends into sub-triangles).
   uint32_t leaf_at(uint32_t t, const Vec3f& p) const;
-  // Links arriving at element e and all its ancestors.
+  // Links (traced and folded) arriving at element e and all its ancestors.
   size_t gathered_link_count(uint32_t leaf) const;
 };
 
-GatherContext make_gather_context(const Scene& scene, const FcrResult& result);
+// Splits the links by options.traced_share (see GatherContext).
+GatherContext make_gather_context(const Scene& scene, const FcrResult& result, const GatherOptions& options = {});
 
 // Irradiance E(x) (W/m² per channel) at point x on mesh triangle t (front side, unit normal n) in
-// leaf element `leaf`, from every link at the leaf and its ancestors. Counts visibility rays.
+// leaf element `leaf`: the traced links at the leaf and its ancestors re-evaluated at x, plus the
+// folded ones. Counts visibility rays.
 Rgb gather_irradiance(const GatherContext& context, const RayScene& rays, uint32_t t, uint32_t leaf, const Vec3f& x,
                       const Vec3f& n, const GatherOptions& options, Pcg32& rng, size_t& visibility_rays);
 

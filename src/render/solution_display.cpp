@@ -17,12 +17,12 @@
 namespace facerad {
 
 Image render_flat(const Scene& scene, const RayScene& rays, const Camera& camera, const RadiositySolution& solution,
-                  int samples_per_pixel, std::span<const uint32_t> twin) {
+                  int samples_per_pixel) {
   if (solution.radiosity.size() != scene.mesh.triangle_count())
     throw std::runtime_error("render_flat: the radiosity solution does not match the scene's triangles");
   return render_primary_hits(camera, rays, samples_per_pixel, 0x666c6174ULL, [&](const RayHit& hit) {
     return flat_radiance(scene, solution, hit.triangle, hit.front_facing);
-  }, twin);
+  });
 }
 
 }  // namespace facerad
@@ -59,10 +59,15 @@ DisplayResult display_solution(const Scene& scene, const RayScene& rays, const C
       g.pixel_samples = options.pixel_samples;
       g.rays_per_link = options.gather_rays;
       g.seed = options.seed;
-      g.twin = options.twin;
       GatherStats stats;
       out.image = render_gather(scene, rays, camera, *fcr, g, &stats);
       out.metadata.emplace_back("facerad:gather_rays", std::to_string(options.gather_rays));
+      std::snprintf(text, sizeof text, "%g", double(g.traced_share));
+      out.metadata.emplace_back("facerad:gather_traced_share", text);
+      std::snprintf(text, sizeof text, "%g", double(g.roulette_share));
+      out.metadata.emplace_back("facerad:gather_roulette_share", text);
+      out.metadata.emplace_back("facerad:gather_traced_links", std::to_string(stats.traced_links));
+      out.metadata.emplace_back("facerad:gather_folded_links", std::to_string(stats.folded_links));
       out.metadata.emplace_back("facerad:primary_rays", std::to_string(stats.primary_rays));
       out.metadata.emplace_back("facerad:visibility_rays", std::to_string(stats.visibility_rays));
       const double seconds = std::max(1e-9, stats.render_seconds);
@@ -73,13 +78,12 @@ DisplayResult display_solution(const Scene& scene, const RayScene& rays, const C
       break;
     }
     case DisplayMode::kSmooth:
-      out.image = render_smooth(scene, rays, camera, solution, options.pixel_samples, options.crease_angle_deg,
-                                options.twin);
+      out.image = render_smooth(scene, rays, camera, solution, options.pixel_samples, options.crease_angle_deg);
       std::snprintf(text, sizeof text, "%g", options.crease_angle_deg);
       out.metadata.emplace_back("facerad:crease_angle_deg", text);
       break;
     case DisplayMode::kFlat:
-      out.image = render_flat(scene, rays, camera, solution, options.pixel_samples, options.twin);
+      out.image = render_flat(scene, rays, camera, solution, options.pixel_samples);
       break;
   }
   out.phase_seconds.emplace_back(display_mode_name(options.mode), phase.seconds());

@@ -52,17 +52,30 @@ TEST(Gather, CornellBoxMatchesThePathTracerBetterThanFlat) {
   const Image reference = render_path_traced(scene, rays, camera, pt);
   const double pt_seconds = timer.seconds();
 
+  // Both images are box-filtered pixels (the pixel's mean radiance over its square), so a pixel
+  // that the emitter's edge crosses is (fraction covered) × Le ≈ 17 against ≈ 0.2 on the walls:
+  // the camera sampler's coverage error there dominates any whole-image figure. 4096 reference
+  // samples make it negligible; the displays get 64 (8 × 8 strata, coverage error ~0.5·8^-1.5 of
+  // Le ≈ ±0.4 on an edge pixel). Measured on this image (gather vs the reference, whole image /
+  // away from the emitter): 16 samples 7.6% / 3.8%, 64 samples 2.0% / 2.6%, 256 samples 0.5% /
+  // 2.3%. So the old 7.6% was the sampler, not the solution; the remaining ~2.3% away from the
+  // emitter is the solution's own error plus the reference's noise (≈ 1%, above).
   GatherOptions gather;
-  gather.pixel_samples = 16;  // the same box filter as the reference, well converged at edges
-  gather.rays_per_link = 4;
+  gather.pixel_samples = std::getenv("FACERAD_GATHER_PS") ? std::atoi(std::getenv("FACERAD_GATHER_PS")) : 64;
+  gather.rays_per_link = std::getenv("FACERAD_GATHER_RAYS") ? std::atoi(std::getenv("FACERAD_GATHER_RAYS")) : 1;
+  if (std::getenv("FACERAD_GATHER_SHARE")) gather.traced_share = float(std::atof(std::getenv("FACERAD_GATHER_SHARE")));
+  if (std::getenv("FACERAD_GATHER_ROULETTE")) gather.roulette_share = float(std::atof(std::getenv("FACERAD_GATHER_ROULETTE")));
   GatherStats stats;
+  timer.reset();
   const Image gathered = render_gather(scene, rays, camera, result, gather, &stats);
-  const Image flat = render_flat(scene, rays, camera, result.solution, 16);
-  const Image smooth = render_smooth(scene, rays, camera, result.solution, 16);
-  // Pixels within one pixel of a visible emitter are left out: there the error is the box
-  // filter's sub-pixel noise at the bright emitter's edge (Le ≈ 17 against ≈ 0.2 on the walls;
-  // 16 sub-pixel samples give ±2 on an edge pixel), which measures the camera sampler, not the
-  // solution. Measured: with them, gather, smooth and flat all sit at 7.3–7.6%.
+  const double gather_seconds = timer.seconds();
+  const Image flat = render_flat(scene, rays, camera, result.solution, gather.pixel_samples);
+  const Image smooth = render_smooth(scene, rays, camera, result.solution, gather.pixel_samples);
+
+  // Two figures, both asserted. The whole image is the measure, but its norm is ~90% the
+  // emitter's own pixels (Le² ≫ wall²), which every display gets right, so it is lenient on the
+  // walls. Hence also the relative RMSE over the pixels at least one pixel away from a visible
+  // emitter: the light the solution computes.
   const CameraRays centre(camera, 1);
   std::vector<char> near_emitter(size_t(camera.width) * camera.height, 0);
   for (int y = 0; y < camera.height; ++y)
@@ -76,10 +89,10 @@ TEST(Gather, CornellBoxMatchesThePathTracerBetterThanFlat) {
             near_emitter[size_t(yy) * camera.width + xx] = 1;
           }
     }
-  auto relative_rmse = [&](const Image& test) {
+  auto relative_rmse = [&](const Image& test, bool whole_image) {
     double error = 0, norm = 0;
     for (size_t p = 0; p < near_emitter.size(); ++p) {
-      if (near_emitter[p]) continue;
+      if (near_emitter[p] && !whole_image) continue;
       for (int c = 0; c < 3; ++c) {
         const double r = reference.pixels[3 * p + c], t = test.pixels[3 * p + c];
         error += (t - r) * (t - r);
@@ -88,22 +101,29 @@ TEST(Gather, CornellBoxMatchesThePathTracerBetterThanFlat) {
     }
     return std::sqrt(error / norm);
   };
-  struct { double relative_rmse; } g{relative_rmse(gathered)}, f{relative_rmse(flat)}, s{relative_rmse(smooth)};
-  const ImageComparison all = compare_images(gathered, reference);
-  std::printf("relative RMSE of gather including the emitter's edge pixels: %.4f\n", all.relative_rmse);
-  std::printf("cornell 48x48: solve %.2f s (%zu links, %zu elements), reference %.2f s; relative RMSE gather %.4f, "
-              "smooth %.4f, flat %.4f; gather %.3f s, %zu visibility rays\n",
-              solve_seconds, result.links.size(), result.hierarchy.element_count(), pt_seconds, g.relative_rmse,
-              s.relative_rmse, f.relative_rmse, stats.render_seconds, stats.visibility_rays);
-  if (std::getenv("FACERAD_GATHER_DUMP")) {
-    write_exr("/tmp/h8/ref.exr", reference);
-    write_exr("/tmp/h8/gather.exr", gathered);
-    write_exr("/tmp/h8/flat.exr", flat);
-    write_exr("/tmp/h8/smooth.exr", smooth);
+  struct Errors {
+    double whole, lit;
+  };
+  const Errors g{relative_rmse(gathered, true), relative_rmse(gathered, false)};
+  const Errors f{relative_rmse(flat, true), relative_rmse(flat, false)};
+  const Errors s{relative_rmse(smooth, true), relative_rmse(smooth, false)};
+  std::printf("cornell 48x48, %d pixel samples: solve %.2f s (%zu links, %zu elements), reference %.2f s; relative "
+              "RMSE whole image / away from the emitter: gather %.4f / %.4f, smooth %.4f / %.4f, flat %.4f / %.4f; "
+              "gather %.3f s, %zu visibility rays\n",
+              gather.pixel_samples, solve_seconds, result.links.size(), result.hierarchy.element_count(), pt_seconds,
+              g.whole, g.lit, s.whole, s.lit, f.whole, f.lit, gather_seconds, stats.visibility_rays);
+  if (const char* dump = std::getenv("FACERAD_GATHER_DUMP")) {
+    const std::string dir = dump;
+    write_exr(dir + "/ref.exr", reference);
+    write_exr(dir + "/gather.exr", gathered);
+    write_exr(dir + "/flat.exr", flat);
+    write_exr(dir + "/smooth.exr", smooth);
   }
-  // The bound: 5% relative RMSE against the path-traced reference.
-  EXPECT_LE(g.relative_rmse, 0.05);
-  EXPECT_LT(g.relative_rmse, f.relative_rmse);
+  // The bound: 5% relative RMSE against the path-traced reference, and below flat.
+  EXPECT_LE(g.whole, 0.05);
+  EXPECT_LE(g.lit, 0.05);
+  EXPECT_LT(g.whole, f.whole);
+  EXPECT_LT(g.lit, f.lit);
 }
 
 // A small emitter (side 0.2, Le = 1, at z = 2, facing down), a black square occluder (side 0.5 at
@@ -142,6 +162,7 @@ TEST(Gather, ShadowUmbraIsBlackAndLitRegionMatchesAnalyticIrradiance) {
   const GatherContext context = make_gather_context(s.scene, result);
   GatherOptions options;
   options.rays_per_link = 16;
+  options.trust_unoccluded_links = std::getenv("FACERAD_GATHER_TRUST") != nullptr;  // measured: see final_gather.h
   Pcg32 rng(1, 2);
   size_t visibility_rays = 0;
   // The receiver triangle under a point: found with a downward ray (the occluder is above).
@@ -201,6 +222,7 @@ TEST(Gather, NoLightLeaksThroughAThinWall) {
     return c;
   };
   GatherOptions options;
+  if (std::getenv("FACERAD_GATHER_SHARE")) options.traced_share = float(std::atof(std::getenv("FACERAD_GATHER_SHARE")));
   for (float x : {-0.5f, 0.5f}) {
     const Camera camera = room_camera(x);
     const Image gathered = render_gather(scene, rays, camera, result, options);
