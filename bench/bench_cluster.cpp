@@ -4,7 +4,8 @@
 //   build/bench/bench_cluster [--levels 8] [--geodesic F] [--skip-shared] [--heap-compare]
 // --geodesic F adds a bumpy geodesic sphere of 20·F² triangles (F = 224: 1,003,520, the issue's
 // "1M"). Peak RSS is reset before each mesh (/proc/self/clear_refs), so every mesh reports its
-// own peak: mesh + topology + hierarchy, everything the process holds at that moment.
+// own peak: everything the process holds at that moment (earlier meshes' leftovers included, so
+// for a clean figure run one mesh alone, e.g. --levels 0 --geodesic 224 --skip-shared).
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
@@ -64,8 +65,9 @@ void run(const std::string& name, const TriangleMesh& mesh, const ClusterOptions
   double cpu = stats.init_cpu_seconds + stats.clustering_cpu_seconds + stats.boxes_cpu_seconds;
   std::printf("  CPU time (all threads): init %.3f s, clustering %.3f s, boxes %.3f s = %.3f s (%.2f M faces per CPU-s)\n",
               stats.init_cpu_seconds, stats.clustering_cpu_seconds, stats.boxes_cpu_seconds, cpu, n / cpu * 1e-6);
-  std::printf("  peak RSS %.0f MB = %.0f bytes/face (before topology+clustering: %.0f MB)\n", memory_after / 1e6,
-              memory_after / n, memory_before / 1e6);
+  std::printf("  peak RSS %.0f MB = %.0f bytes/face (before topology+clustering: %.0f MB; the peak above that: %.0f "
+              "bytes/face)\n",
+              memory_after / 1e6, memory_after / n, memory_before / 1e6, (double(memory_after) - double(memory_before)) / n);
   std::printf("  %zu merges, %zu cost evaluations (%.2f per merge), %zu deferred under a bound, %zu heap pushes, "
               "%zu stale pops, peak heap %zu, %zu parallel edges merged\n",
               stats.contractions, stats.cost_evaluations, double(stats.cost_evaluations) / std::max<size_t>(1, stats.contractions),
