@@ -40,7 +40,8 @@ struct Decision {
 class FcrSolver {
  public:
   FcrSolver(const Scene& scene, const ClusterTree& tree, const RayScene& rays, const FcrOptions& options)
-      : scene_(scene), rays_(rays), options_(options) {
+      : scene_(scene), rays_(rays), options_(options),
+        isotropic_(options.cluster_transfer == ClusterTransfer::kIsotropic) {
     ElementHierarchyOptions ho;
     ho.min_element_area_m2 = float(options.min_element_area_fraction * scene.mesh.total_area());
     h_ = build_element_hierarchy(scene, tree, ho);
@@ -56,6 +57,7 @@ class FcrSolver {
     gathered_.resize(n, zero_channel_vectors());
     total_.resize(n, zero_channel_vectors());
     power_.resize(n, zero_channel_vectors());
+    scalar_power_.resize(n, Rgb::Zero());
     arriving_.resize(n, 0.0f);
     arriving_total_.resize(n, 0.0f);
     estimate_.resize(n, 0.0f);
@@ -102,6 +104,16 @@ class FcrSolver {
     float magnitude = 0;
     for (int c = 0; c < 3; ++c) magnitude += kLuminance[c] * total_[e][c].norm();
     return 0.5f * reflectance_of(e) * h_.moments[e].area_m2 * std::max(0.0f, arriving_total_[e] - magnitude);
+  }
+
+  // Σ ρ_f A_f max(0, n_f·Ẽ) of a cluster at the frontier, from its moments only: with
+  // max(0, x) = (x + |x|)/2 the signed part is (Σ ρA n)·Ẽ, and the absolute part is bounded by
+  // Cauchy–Schwarz, Σ ρA |n·Ẽ| ≤ sqrt(Σ ρA · ẼᵀMẼ): equality for a flat cluster, +15% for a sphere.
+  static float frontier_reflected_power(const ElementMoments& m, int ch, const Vec3f& irradiance) {
+    const float signed_part = m.reflectance_vector_area[ch].dot(irradiance);
+    const float quadratic = irradiance.dot(m.reflectance_moment[ch] * irradiance);
+    const float absolute_part = std::sqrt(std::max(0.0f, m.reflectance_area[ch] * quadratic));
+    return std::max(0.0f, 0.5f * (signed_part + absolute_part));
   }
 
   int rays_for(uint32_t s, uint32_t r) const {
@@ -181,7 +193,9 @@ class FcrSolver {
       auto folded = [&](uint32_t e) {
         return !is_planar(h_.kind[e]) && h_.moments[e].vector_area.norm() < 0.5f * h_.moments[e].area_m2;
       };
-      if (folded(s) || folded(r)) bound = std::numeric_limits<float>::infinity();
+      // (An isotropic cluster radiates S whatever its shape, and its receiver side is the
+      // cancellation rule's: no such rule for volume clusters.)
+      if (!isotropic_ && (folded(s) || folded(r))) bound = std::numeric_limits<float>::infinity();
     }
     // A link into a curved receiver that other links light from other sides: its part of the
     // vector sum may cancel (cancellation_loss); split the receiver while that loss exceeds ε.
@@ -214,12 +228,14 @@ class FcrSolver {
   const Scene& scene_;
   const RayScene& rays_;
   FcrOptions options_;
+  bool isotropic_ = false;  // options_.cluster_transfer == kIsotropic
   ElementHierarchy h_;
   std::vector<Link> links_;    // links that carry light (gathered)
   std::vector<Link> dormant_;  // accepted links that carry nothing at present (V = 0 or facing away)
   std::vector<Link> previous_;  // links_ + dormant_ of the last round, while refining
   std::vector<uint32_t> receiver_starts_;  // CSR over links_ grouped by receiver
   std::vector<ChannelVectors> gathered_, total_, power_;
+  std::vector<Rgb> scalar_power_;  // S = Σ B_f A_f per element (W): what an isotropic cluster radiates
   // Non-planar receivers: Σ over the links arriving at the element of |Ẽ_link| (luminance), and
   // that pushed down the hierarchy like Ẽ. Against |Ẽ| it measures the irradiance the vector sum
   // cancels (cancellation_loss).
@@ -318,13 +334,16 @@ void FcrSolver::pull(double& reflected_power) {
     const ElementMoments& m = h_.moments[e];
     if (h_.has_children(e)) {
       ChannelVectors p = zero_channel_vectors();
+      Rgb scalar = Rgb::Zero();
       float weighted = 0;
       for (uint32_t k = 0; k < h_.child_count[e]; ++k) {
         const uint32_t c = h_.first_child[e] + k;
         for (int ch = 0; ch < 3; ++ch) p[ch] += power_[c][ch];
+        scalar += scalar_power_[c];
         weighted += estimate_[c] * h_.moments[c].area_m2;
       }
       power_[e] = p;
+      scalar_power_[e] = scalar;
       estimate_[e] = m.area_m2 > 0 ? weighted / m.area_m2 : 0.0f;
       continue;
     }
@@ -334,12 +353,15 @@ void FcrSolver::pull(double& reflected_power) {
       for (int ch = 0; ch < 3; ++ch) {
         const float reflected = m.reflectance_area[ch] * std::max(0.0f, n.dot(irradiance[ch]));
         power_[e][ch] = m.emitted_power_vector[ch] + reflected * n;
+        scalar_power_[e][ch] = m.emitted_power_w[ch] + reflected;
         reflected_power += kLuminance[ch] * reflected;
       }
     } else {
       for (int ch = 0; ch < 3; ++ch) {
         power_[e][ch] = m.emitted_power_vector[ch] + m.reflectance_moment[ch] * irradiance[ch];
-        reflected_power += kLuminance[ch] * m.reflectance_vector_area[ch].dot(irradiance[ch]);
+        const float reflected = frontier_reflected_power(m, ch, irradiance[ch]);
+        scalar_power_[e][ch] = m.emitted_power_w[ch] + reflected;
+        reflected_power += kLuminance[ch] * (isotropic_ ? reflected : m.reflectance_vector_area[ch].dot(irradiance[ch]));
       }
     }
     estimate_[e] = frontier_estimate(e, irradiance);
@@ -368,6 +390,14 @@ size_t FcrSolver::solve(double& reflected_power) {
           const Link& link = links_[i];
           const uint32_t s = link.source;
           const Vec3f normal = is_planar(h_.kind[s]) ? h_.face_normal[h_.node[s]] : Vec3f::Zero();
+          if (isotropic_ && link.kind == LinkKind::kPoint) {
+            for (int c = 0; c < 3; ++c) {
+              const Vec3f e = -(link.gain * 0.25f * scalar_power_[s][c]) * link.vector;
+              sum[c] += e;
+              if (!planar) arriving += kLuminance[c] * e.norm();
+            }
+            continue;
+          }
           if (planar) {
             gather_link(link, power_[s], h_.moments[s].area_m2, normal, sum);
             continue;
@@ -476,7 +506,7 @@ std::string round_json(size_t round, const char* phase_name, const FcrSolver* /*
 FcrResult FcrSolver::run() {
   FcrResult result;
   RadiosityStats& stats = result.solution.stats;
-  stats.method = "fcr";
+  stats.method = isotropic_ ? "volume" : "fcr";
   const double emitted = luminance(scene_.emitted_power());
   stats.emitted_power = emitted;
 

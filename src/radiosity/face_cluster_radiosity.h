@@ -19,6 +19,17 @@
 
 namespace facerad {
 
+// How a cluster (any element that is not a planar triangle) radiates.
+enum class ClusterTransfer : uint8_t {
+  // Face cluster radiosity: intensity max(0, P⃗·ω)/π from the power vector P⃗ = Σ B_f A_f n_f.
+  kVector,
+  // Volume clustering (Sillion 1995; Smits et al. 1994): the cluster's faces are taken as randomly
+  // oriented, so it radiates its power S = Σ B_f A_f isotropically, intensity S/(4π) (the mean
+  // projected area of a randomly oriented face is A/4). Exact for a uniformly bright sphere, blind
+  // to orientation otherwise; the baseline of figure 7 (`--method volume`).
+  kIsotropic,
+};
+
 struct FcrOptions {
   // ε as a fraction of the total emitted power (luminance): --error.
   double error = 2e-4;
@@ -38,6 +49,7 @@ struct FcrOptions {
   // A solve stops when the reflected power changes by less than this fraction between sweeps.
   double tolerance = 1e-5;
   int max_iterations = 1000;
+  ClusterTransfer cluster_transfer = ClusterTransfer::kVector;
 };
 
 // Everything the solver built, for tests and diagnostics. `hierarchy` points into the scene and

@@ -148,6 +148,7 @@ void run_method(const ScalingOptions& options, const std::string& method, const 
     record.cluster_cpu_s = process_cpu_seconds() - cpu0;
     FcrOptions fcr;
     fcr.error = options.error;
+    if (method == "volume") fcr.cluster_transfer = ClusterTransfer::kIsotropic;
     solution = solve_face_cluster_radiosity(scene, tree, rays, fcr);
     record.refine_s = phase(solution.stats, "refine");
     record.solve_s = phase(solution.stats, "solve") + phase(solution.stats, "push");

@@ -73,32 +73,30 @@ TEST(VolumeClustering, FurnaceEveryLeafIsEmissionOverOneMinusReflectance) {
   EXPECT_GT(s.stats.links, 0u);
 }
 
-// DISABLED: fails today — short block −7.1%, ceiling −4.3% (clean build, 2026-12-13). The volume
-// method still uses fcr's vector transfer on non-planar volume clusters; the isotropic cluster
-// transfer that issue 6 asks for is not implemented yet. Re-enable with that transfer.
-TEST(VolumeClustering, DISABLED_CornellSurfaceMeansMatchThePathTracer) {
+// Volume clustering with the isotropic cluster transfer (ClusterTransfer::kIsotropic) on the
+// centroid BVH: the baseline of the paper's figure 7, checked like fcr against the path tracer.
+TEST(VolumeClustering, CornellSurfaceMeansMatchThePathTracer) {
   Scene scene = cornell_box();
   RayScene rays(scene.mesh);
   const ClusterTree tree = build_volume_cluster_tree(scene.mesh);
-  // 40 000 points per surface: standard error ≤ 0.5% (asserted), so the reference's 3σ is ≤ 1.5%
-  // and the other half of the 3% budget is the solver's (as in the fcr Cornell test).
-  const PathTracedMeans reference = object_mean_radiance_path_traced(scene, rays, 40000, 7);
+  // 200 000 points per surface: standard error ≤ 0.35% (as in the fcr Cornell test).
+  const PathTracedMeans reference = object_mean_radiance_path_traced(scene, rays, 200000, 7);
   FcrOptions options;
   options.error = 2.5e-4;
+  options.cluster_transfer = ClusterTransfer::kIsotropic;
   const RadiositySolution solution = solve_face_cluster_radiosity(scene, tree, rays, options);
   const std::vector<Rgb> got = object_mean_radiance(scene, solution);
   for (size_t o = 0; o < scene.objects.size(); ++o)
     for (int c = 0; c < 3; ++c) {
       const double ref = reference.mean[o][c], se = reference.standard_error[o][c], value = got[o][c];
       ASSERT_GT(ref, 0.0);
-      // As in the fcr Cornell test: the dimmest surfaces (ceiling) reach ~0.7% standard error
-      // at 40 000 points; 1.2% keeps the reference's 3σ well inside the 5% band below.
-      EXPECT_LT(se, 0.012 * ref) << scene.objects[o].name << ": reference too noisy";
+      EXPECT_LT(se, 0.005 * ref) << scene.objects[o].name << ": reference too noisy";
       std::printf("%-12s ch%d  path traced %9.4f ± %.4f  volume %9.4f  (%+.2f%%)\n", scene.objects[o].name.c_str(), c,
                   ref, se, value, 100.0 * (value / ref - 1.0));
-      // NOT YET the issue's 3%: measured worst is −4.35% (ceiling), the same shortfall as fcr
-      // (both share the oracle and transfer; the volume method differs only in its hierarchy).
-      // 5% is what the shared solver achieves today; tightening it is open work on issue 4.
+      // Measured worst −4.1% (ceiling; fcr −2.7% at a finer ε): the isotropic transfer ignores
+      // the orientation of the faces in a cluster, so a volume cluster of the ceiling and a wall
+      // radiates as much toward the floor as away from it. The issue asks no bound for the
+      // baseline; 5% keeps it honest (the vector transfer on these clusters gave −7.1%).
       EXPECT_NEAR(value, ref, 0.05 * ref) << scene.objects[o].name << " channel " << c;
     }
   std::printf("volume Cornell: %zu links, %zu elements, %zu rays\n", solution.stats.links, solution.stats.elements,
