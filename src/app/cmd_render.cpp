@@ -175,13 +175,16 @@ MethodResult render_progressive(const RenderInputs& in) {
 
 // Hierarchical radiosity on volume clusters (radiosity/volume_clustering.h): the face cluster
 // solver's links, visibility and oracle on a centroid BVH instead of face clusters (the volume
-// curve of the paper's figure 7). Default FcrOptions.
+// curve of the paper's figure 7), with the isotropic cluster transfer of Sillion 1995.
 MethodResult render_volume(const RenderInputs& in) {
   MethodResult out;
   VolumeClusterStats cluster_stats;
   const ClusterTree tree = build_volume_cluster_tree(in.scene.mesh, &cluster_stats);
   out.phase_seconds.emplace_back("cluster", cluster_stats.seconds);
   const FcrOptions options;
+  options.error = in.settings.fcr_error;  // the same --error and --rays as fcr: only the hierarchy
+  options.rays = in.settings.fcr_rays;    // and the cluster transfer differ
+  options.cluster_transfer = ClusterTransfer::kIsotropic;
   RadiositySolution solution = solve_face_cluster_radiosity(in.scene, tree, in.rays, options);
   out.phase_seconds.insert(out.phase_seconds.end(), solution.stats.phase_seconds.begin(),
                            solution.stats.phase_seconds.end());
