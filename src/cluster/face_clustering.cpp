@@ -97,25 +97,28 @@ Eigen::Quaternionf frame_quaternion(const PlaneFit& fit) { return Eigen::Quatern
 
 // A leaf's plane is its triangle's own plane (exact, not a fit); the PCA frame still orders its
 // in-plane axes. Deterministic in the triangle, so the boxes recompute it instead of storing it.
-PlaneFit leaf_fit(const ClusterQuadric& q, const Vec3d& p0, const Vec3d& p1, const Vec3d& p2) {
-  PlaneFit fit = fit_plane(q, true);
+// Without the frame (the tree's per-node values only) no eigen-solve is needed at all.
+PlaneFit leaf_fit(const ClusterQuadric& q, const Vec3d& p0, const Vec3d& p1, const Vec3d& p2, bool with_frame) {
   Vec3d cross = (p1 - p0).cross(p2 - p0);
   double len = cross.norm();
-  if (len > 0.0) {
-    Vec3d normal = cross / len;
+  if (!(len > 0.0)) return fit_plane(q, with_frame);
+  PlaneFit fit;
+  Vec3d normal = cross / len;
+  if (with_frame) {
+    fit = fit_plane(q, true);
     Vec3d major = fit.frame.col(0) - fit.frame.col(0).dot(normal) * normal;
     if (major.norm() > 1e-9) {
       major.normalize();
     } else {
       major = (p1 - p0).normalized();
     }
-    fit.normal = normal;
     fit.frame.col(0) = major;
     fit.frame.col(1) = normal.cross(major);
     fit.frame.col(2) = normal;
-    fit.d = -normal.dot((p0 + p1 + p2) / 3.0);
-    fit.min_eigenvalue = 0.0;
   }
+  fit.normal = normal;
+  fit.d = -normal.dot((p0 + p1 + p2) / 3.0);
+  fit.min_eigenvalue = 0.0;
   return fit;
 }
 
@@ -348,7 +351,7 @@ ClusterTree contract_dual_graph(const TriangleMesh& mesh, const MeshTopology& to
         st.sums[t].quadric = ClusterQuadric::triangle(p0, p1, p2);
         st.sums[t].perimeter = graph.face_perimeter[t];
         st.links[t].node = t;
-        store_node(tree, t, st.sums[t].quadric, leaf_fit(st.sums[t].quadric, p0, p1, p2), st.sums[t].perimeter, frame);
+        store_node(tree, t, st.sums[t].quadric, leaf_fit(st.sums[t].quadric, p0, p1, p2, false), st.sums[t].perimeter, frame);
       }
     });
   }
@@ -473,7 +476,7 @@ ClusterTree contract_dual_graph(const TriangleMesh& mesh, const MeshTopology& to
       }
       Vec3d p0 = frame.to_model(mesh.corner(i, 0)), p1 = frame.to_model(mesh.corner(i, 1)),
             p2 = frame.to_model(mesh.corner(i, 2));
-      tree.obb[i].axes = frame_quaternion(leaf_fit(ClusterQuadric::triangle(p0, p1, p2), p0, p1, p2)).toRotationMatrix();
+      tree.obb[i].axes = frame_quaternion(leaf_fit(ClusterQuadric::triangle(p0, p1, p2), p0, p1, p2, true)).toRotationMatrix();
     }
   });
   for (uint32_t i = 0; i < tree.node_count(); ++i)
