@@ -227,6 +227,8 @@ MethodResult render_fcr(const RenderInputs& in) {
   FcrOptions options;
   options.error = s.fcr_error;
   options.rays = s.fcr_rays;
+  const MemoryBudget budget = MemoryBudget::from_option(s.max_memory);  // checked while refining
+  options.memory_budget = &budget;
   const FcrResult result = solve_face_cluster_radiosity_detailed(scene, tree, rays, options);
   const RadiositySolution& solution = result.solution;
   out.phase_seconds.insert(out.phase_seconds.end(), solution.stats.phase_seconds.begin(),

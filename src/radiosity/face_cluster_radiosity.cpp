@@ -12,6 +12,7 @@
 #include <span>
 #include <string>
 
+#include "radiosity/link_budget.h"
 #include "radiosity/refinement_oracle.h"
 #include "radiosity/vector_transfer.h"
 #include "radiosity/visibility.h"
@@ -306,6 +307,7 @@ bool FcrSolver::refine(float epsilon, bool first, RoundRecord& record) {
     }
     grow_state();
     candidates.swap(next);
+    check_link_budget(options_.memory_budget, previous_.size() + accepted.size() + candidates.size(), h_.element_count());
   }
   std::sort(accepted.begin(), accepted.end(), [](const Link& a, const Link& b) {
     return a.receiver != b.receiver ? a.receiver < b.receiver : a.source < b.source;

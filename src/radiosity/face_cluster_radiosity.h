@@ -14,6 +14,7 @@
 #include "radiosity/element_hierarchy.h"
 #include "radiosity/link.h"
 #include "radiosity/radiosity_solution.h"
+#include "scene/memory_budget.h"
 #include "scene/ray_scene.h"
 #include "scene/scene.h"
 
@@ -50,6 +51,8 @@ struct FcrOptions {
   double tolerance = 1e-5;
   int max_iterations = 1000;
   ClusterTransfer cluster_transfer = ClusterTransfer::kVector;
+  // The link structure is checked against this while refining (link_budget.h); null: unlimited.
+  const MemoryBudget* memory_budget = nullptr;
 };
 
 // Everything the solver built, for tests and diagnostics. `hierarchy` points into the scene and

@@ -11,6 +11,7 @@
 
 #include "radiosity/form_factor.h"
 #include "radiosity/visibility.h"
+#include "scene/cancellation.h"
 #include "scene/log.h"
 #include "scene/timer.h"
 
@@ -282,6 +283,11 @@ RadiositySolution solve_progressive_radiosity(const Scene& scene, const RayScene
   size_t next_record = 1;
   double unshot_fraction = emitted_luminance > 0.0 ? 1.0 : 0.0;
   while (emitted_luminance > 0.0) {
+    // Ctrl-C (scene/cancellation.h): stop between shots with what is shot so far.
+    if (cancel_requested()) {
+      log_warning("progressive radiosity interrupted after " + std::to_string(shots) + " shots");
+      break;
+    }
     // The shooter: most unshot power. The O(n) scan is negligible next to the shot's n rays.
     uint32_t shooter = 0;
     double best = -1.0, unshot_total = 0.0;
@@ -303,6 +309,9 @@ RadiositySolution solve_progressive_radiosity(const Scene& scene, const RayScene
     ctx.shooter = shooter;
     tbb::parallel_for(tbb::blocked_range<size_t>(0, n, 32), [&](const tbb::blocked_range<size_t>& range) {
       size_t rays_cast = 0;
+      // A shot of a big scene casts millions of rays; polled per block of receivers so that a
+      // cancel takes effect within one block (the interrupted shot reaches only part of them).
+      if (cancel_requested()) return;
       for (size_t r = range.begin(); r != range.end(); ++r) {
         if (r == shooter || (p.reflectance[r] <= 0.0f).all()) continue;
         double f = receiver_form_factor(ctx, uint32_t(r), rays_cast);

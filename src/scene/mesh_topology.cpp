@@ -65,18 +65,28 @@ MeshTopology build_topology(const TriangleMesh& mesh) {
   }
 
   // 2. Sort each bucket by the larger vertex (then by half-edge, so faces come in ascending order)
-  //    and count its distinct edges. Buckets are tiny (valence/2 on average): insertion sort.
+  //    and count its distinct edges. Buckets are tiny (valence/2 on average): insertion sort; but a
+  //    hub vertex (a fan or a "book" of a million faces on one edge) has a huge bucket whose keys
+  //    alternate, where insertion sort is quadratic, so big buckets go to std::sort.
   std::vector<uint32_t> edges_before(nv + 1, 0);
   auto larger = [&](uint32_t h) { return std::max(from(h), to(h)); };
+  constexpr ptrdiff_t kInsertionSortLimit = 32;
   tbb::parallel_for(tbb::blocked_range<size_t>(0, nv, 4096), [&](const tbb::blocked_range<size_t>& r) {
     for (size_t v = r.begin(); v < r.end(); ++v) {
       uint32_t* begin = half_edges.data() + bucket_start[v];
       uint32_t* end = half_edges.data() + bucket_start[v + 1];
-      for (uint32_t* i = begin + 1; i < end; ++i) {
-        uint32_t h = *i, key = larger(h);
-        uint32_t* j = i;
-        for (; j > begin && (larger(j[-1]) > key || (larger(j[-1]) == key && j[-1] > h)); --j) *j = j[-1];
-        *j = h;
+      if (end - begin > kInsertionSortLimit) {
+        std::sort(begin, end, [&](uint32_t a, uint32_t b) {
+          const uint32_t ka = larger(a), kb = larger(b);
+          return ka < kb || (ka == kb && a < b);
+        });
+      } else {
+        for (uint32_t* i = begin + 1; i < end; ++i) {
+          uint32_t h = *i, key = larger(h);
+          uint32_t* j = i;
+          for (; j > begin && (larger(j[-1]) > key || (larger(j[-1]) == key && j[-1] > h)); --j) *j = j[-1];
+          *j = h;
+        }
       }
       uint32_t distinct = 0;
       for (uint32_t* i = begin; i < end; ++i) distinct += (i == begin || larger(i[-1]) != larger(*i)) ? 1 : 0;
@@ -136,7 +146,12 @@ MeshTopology build_topology(const TriangleMesh& mesh) {
   }
 
   // 6. Duplicates share all three edges: compare against earlier faces on the face's least
-  //    crowded edge only.
+  //    crowded edge only. Where even that edge is crowded (every edge of the face non-manifold:
+  //    e.g. a face repeated a million times), scanning it per face would be quadratic; such faces
+  //    are sorted by their corner set instead. A face and its duplicates have the same edges, so
+  //    they all land in the same one of the two passes.
+  constexpr uint32_t kScanLimit = 8;
+  std::vector<uint32_t> crowded;
   for (size_t t = 0; t < nt; ++t) {
     uint32_t best = kInvalidIndex, best_count = ~0u;
     for (int k = 0; k < 3; ++k) {
@@ -147,6 +162,10 @@ MeshTopology build_topology(const TriangleMesh& mesh) {
       }
     }
     if (best == kInvalidIndex || best_count < 2) continue;
+    if (best_count > kScanLimit) {
+      crowded.push_back(uint32_t(t));
+      continue;
+    }
     const auto corners = sorted_corners(mesh, t);
     for (uint32_t i = topo.edge_face_offsets[best]; i < topo.edge_face_offsets[best + 1]; ++i) {
       uint32_t other = topo.edge_faces[i];
@@ -155,6 +174,14 @@ MeshTopology build_topology(const TriangleMesh& mesh) {
         break;
       }
     }
+  }
+  if (!crowded.empty()) {
+    std::sort(crowded.begin(), crowded.end(), [&](uint32_t a, uint32_t b) {
+      const auto ca = sorted_corners(mesh, a), cb = sorted_corners(mesh, b);
+      return ca < cb || (ca == cb && a < b);
+    });
+    for (size_t i = 1; i < crowded.size(); ++i)
+      if (sorted_corners(mesh, crowded[i]) == sorted_corners(mesh, crowded[i - 1])) ++c.duplicate_faces;
   }
 
   // 7. Degenerate: those the loader dropped plus any still in this mesh.

@@ -90,6 +90,8 @@ template <class F>
 void for_each_line(std::string_view data, const std::string& file, F&& each) {
   const char* p = data.data();
   const char* end = p + data.size();
+  // A UTF-8 byte order mark (Windows editors write one) is not part of the first statement.
+  if (data.starts_with("\xEF\xBB\xBF")) p += 3;
   size_t line = 0;
   while (p < end) {
     const char* newline = static_cast<const char*>(std::memchr(p, '\n', size_t(end - p)));
@@ -216,6 +218,10 @@ std::vector<Material> load_mtl(const std::filesystem::path& path) {
       return;
     }
     const bool known = key == "Kd" || key == "Ke" || is_ignored_mtl_statement(key) || key.starts_with("map_");
+    // Unknown statements are only warned about (MTL has many vendor extensions), but a keyword
+    // with control or non-ASCII bytes is no statement at all: the file is not a text MTL.
+    if (!known && std::any_of(key.begin(), key.end(), [](char c) { return (unsigned char)(c) < 0x20 || (unsigned char)(c) >= 0x7f; }))
+      throw_input_error(file, line, "not a text MTL statement " + quoted(key) + " (binary data?)");
     if (!known) {
       if (!warned_unknown)
         log_warning(located_message(file, line, "unknown MTL statement " + quoted(key) + " ignored"));
@@ -348,6 +354,23 @@ Scene load_obj(const std::filesystem::path& path, const LoadOptions& options) {
       }
       if (polygon.size() < 3)
         throw_input_error(file, line, "a face needs at least 3 vertices (got " + std::to_string(polygon.size()) + ")");
+      // A corner written twice in a row ("f 1 2 2 3 4", cyclically too) is the same polygon with
+      // one corner fewer. The fan as written has the same real triangles plus a zero-area one,
+      // which the loader would then drop and report as a degenerate face although the face is
+      // not degenerate. Faces left with fewer than 3 distinct corners are kept as written, so
+      // that they are dropped and counted as degenerate like any zero-area face.
+      {
+        size_t distinct = 0;
+        for (size_t k = 0; k < polygon.size(); ++k)
+          distinct += polygon[k] != polygon[(k + 1) % polygon.size()] ? 1 : 0;
+        if (distinct >= 3 && distinct < polygon.size()) {
+          const uint32_t first = polygon[0];  // read again at the end, after [0] may be overwritten
+          size_t kept = 0;
+          for (size_t k = 0; k < polygon.size(); ++k)
+            if (polygon[k] != (k + 1 < polygon.size() ? polygon[k + 1] : first)) polygon[kept++] = polygon[k];
+          polygon.resize(kept);
+        }
+      }
       if (scene.objects.empty()) start_object(default_name);
       if (current_material == kInvalidIndex) {
         if (default_material == kInvalidIndex) {

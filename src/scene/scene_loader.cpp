@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cctype>
 
+#include "scene/coordinate_range.h"
 #include "scene/error.h"
 #include "scene/json_scene.h"
 #include "scene/log.h"
@@ -69,6 +70,7 @@ void finalize(Scene& scene) {
   TriangleMesh& mesh = scene.mesh;
   if (mesh.triangle_count() == 0) throw_input_error(scene.path, 0, "no faces (the scene is empty)");
   validate_materials(scene);
+  check_coordinate_range(mesh, scene.path);
   size_t dropped = drop_zero_area_triangles(mesh);
   if (dropped > 0)
     log_warning(scene.path + ": dropped " + std::to_string(dropped) + " degenerate (zero-area) face" +

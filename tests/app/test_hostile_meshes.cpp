@@ -79,11 +79,21 @@ void expect_error(const CommandResult& r, const std::string& what, std::initiali
   for (const std::string& f : fragments) EXPECT_NE(line.find(f), std::string::npos) << what << ": '" << f << "' not in: " << line;
 }
 
+// run_facerad appends "2>&1" after the arguments, which overrides a "2>/dev/null" given in them:
+// stderr always reaches the output. Warnings (whole lines "facerad: warning: ...", on stderr) are
+// therefore taken out here; what is left must be exactly the JSON document of stdout.
 nlohmann::json info_json(const fs::path& scene) {
-  CommandResult r = run_facerad("info --json " + quote(scene) + " 2>/dev/null");
+  CommandResult r = run_facerad("info --json " + quote(scene));
   expect_success(r, "info");
+  std::string json;
+  for (size_t at = 0; at < r.output.size();) {
+    size_t end = r.output.find('\n', at);
+    end = end == std::string::npos ? r.output.size() : end + 1;
+    if (r.output.compare(at, 18, "facerad: warning: ") != 0) json += r.output.substr(at, end - at);
+    at = end;
+  }
   try {
-    return nlohmann::json::parse(r.output);
+    return nlohmann::json::parse(json);
   } catch (const std::exception& e) {
     ADD_FAILURE() << "info --json printed no JSON: " << r.output.substr(0, 500);
     return {};
@@ -151,8 +161,7 @@ TEST(HostileMeshes, AllCollinearFacesAreAnErrorSayingEveryFaceIsDegenerate) {
   expect_error_everywhere(obj, {"collinear.obj", "degenerate"});
 }
 
-// DISABLED: fails today (open bug, see issue 7 note); re-enable once fixed.
-TEST(HostileMeshes, DISABLED_ZeroAreaFacesAreDroppedWithAWarningAndTheRestIsCorrect) {
+TEST(HostileMeshes, ZeroAreaFacesAreDroppedWithAWarningAndTheRestIsCorrect) {
   const fs::path dir = scratch_dir();
   // Two collinear faces and one with two coincident corners before the quad (before it, so
   // that `cluster --ids` lists them as -1: see cmd_cluster.cpp on trailing dropped faces).
@@ -212,29 +221,58 @@ fs::path scaled_quad(const fs::path& dir, const std::string& name, double s) {
   return write_obj(dir, name, lamp_header() + body);
 }
 
-// DISABLED: fails today (open bug, see issue 7 note); re-enable once fixed.
-TEST(HostileMeshes, DISABLED_CoordinatesAt1e30RenderCorrectly) {
+// Coordinates far outside single precision's comfortable range (scene/coordinate_range.h: at
+// 1e30 every area overflows to inf, at 1e-30 every squared length underflows to 0) cannot give a
+// correct image with float geometry, so they are a clear error naming the magnitude; just inside
+// the supported range (1e8 and 1e-8: areas 1e16 and 1e-16, their reciprocals and Embree's
+// degree-3 products all normal floats) the same quad renders exactly.
+TEST(HostileMeshes, CoordinatesAt1e30AreAnErrorNamingTheMagnitude) {
   const fs::path obj = scaled_quad(scratch_dir(), "huge.obj", 1e30);
+  expect_error_everywhere(obj, {"huge.obj", "coordinates reach 1e+30", "rescale"});
+}
+
+TEST(HostileMeshes, CoordinatesAt1eMinus30AreAnErrorNamingTheSize) {
+  const fs::path obj = scaled_quad(scratch_dir(), "tiny.obj", 1e-30);
+  expect_error_everywhere(obj, {"tiny.obj", "1.41e-30 across", "rescale"});
+}
+
+TEST(HostileMeshes, CoordinatesAt1e8RenderCorrectly) {
+  const fs::path obj = scaled_quad(scratch_dir(), "large.obj", 1e8);
   nlohmann::json info = info_json(obj);
   EXPECT_EQ(info["triangles"], 2);
-  EXPECT_FLOAT_EQ(info["bounds"]["upper"][0].get<float>(), 1e30f);
-  expect_lamp_everywhere(obj, 2, camera_over_quad(1e30));
+  EXPECT_FLOAT_EQ(info["bounds"]["upper"][0].get<float>(), 1e8f);
+  expect_lamp_everywhere(obj, 2, camera_over_quad(1e8));
 }
 
-// DISABLED: fails today (open bug, see issue 7 note); re-enable once fixed.
-TEST(HostileMeshes, DISABLED_CoordinatesAt1eMinus30RenderCorrectly) {
-  const fs::path obj = scaled_quad(scratch_dir(), "tiny.obj", 1e-30);
+TEST(HostileMeshes, CoordinatesAt1eMinus8RenderCorrectly) {
+  const fs::path obj = scaled_quad(scratch_dir(), "small.obj", 1e-8);
   nlohmann::json info = info_json(obj);
   EXPECT_EQ(info["triangles"], 2) << "a tiny face is not a degenerate face";
-  expect_lamp_everywhere(obj, 2, camera_over_quad(1e-30));
+  expect_lamp_everywhere(obj, 2, camera_over_quad(1e-8));
 }
 
-// DISABLED: fails today (open bug, see issue 7 note); re-enable once fixed.
-TEST(HostileMeshes, DISABLED_AMillionFacesOnOneEdge) {
+// Under ASan+UBSan (the sanitizer stage of scripts/test.sh builds this test sanitized) every step
+// runs ~10x slower; the book there has 10^5 pages, which still makes any quadratic step (10^10
+// operations) a hang that the suite's timeout reports, and covers the same code paths.
+#if defined(__SANITIZE_ADDRESS__)
+constexpr int kBookPages = 100000;
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+constexpr int kBookPages = 100000;
+#else
+constexpr int kBookPages = 1000000;
+#endif
+#else
+constexpr int kBookPages = 1000000;
+#endif
+
+TEST(HostileMeshes, AMillionFacesOnOneEdge) {
   // A "book": a million triangles share the edge (0,0,0)-(0,1,0), their third corners on a
   // circle around it. One non-manifold edge of valence 10^6; every other edge is a boundary.
+  // Before mesh_topology.cpp sorted big vertex buckets with std::sort, `facerad info` hung here
+  // (an insertion sort over the hub vertex's 2·10^6 alternating half-edges).
   const fs::path dir = scratch_dir();
-  constexpr int kPages = 1000000;
+  constexpr int kPages = kBookPages;
   std::string body = lamp_header() + "v 0 0 0\nv 0 1 0\n";
   body.reserve(size_t(kPages) * 48);
   char line[96];
@@ -274,14 +312,27 @@ TEST(HostileMeshes, DISABLED_AMillionFacesOnOneEdge) {
   }
 }
 
-// DISABLED: fails today (open bug, see issue 7 note); re-enable once fixed.
-TEST(HostileMeshes, DISABLED_FacesWithARepeatedVertexKeepTheirRealTriangles) {
+TEST(HostileMeshes, FacesWithARepeatedVertexKeepTheirRealTriangles) {
   const fs::path dir = scratch_dir();
   // "f 1 1 3": nothing; "f 1 2 2 3 4": a quad written with a repeated corner.
   const fs::path obj = write_obj(dir, "repeat.obj", lamp_header() + "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nf 1 1 3\nf 1 2 2 3 4\n");
   nlohmann::json info = info_json(obj);
   EXPECT_EQ(info["triangles"], 2);
+  // Only "f 1 1 3" is degenerate: the quad's repeated corner is not a zero-area triangle of it.
+  EXPECT_EQ(info["topology"]["degenerate_faces"], 1);
+  CommandResult warned = run_facerad("info " + quote(obj));
+  EXPECT_NE(warned.output.find("dropped 1 degenerate"), std::string::npos) << warned.output;
   expect_lamp_everywhere(obj, 2);
+}
+
+TEST(HostileMeshes, Utf8ByteOrderMarkIsReadPastInObjAndMtl) {
+  // Windows editors start text files with EF BB BF; it is not part of the first statement.
+  const fs::path dir = scratch_dir();
+  write_file(dir / "bom.mtl", std::string("\xEF\xBB\xBF") + kLampMtl);
+  write_file(dir / "bom.obj", "\xEF\xBB\xBFmtllib bom.mtl\nusemtl lamp\n" + unit_quad());
+  nlohmann::json info = info_json(dir / "bom.obj");
+  EXPECT_EQ(info["emitter_triangles"], 2) << "the lamp material came from the MTL";
+  expect_lamp_everywhere(dir / "bom.obj", 2);
 }
 
 TEST(HostileMeshes, InconsistentWindingShowsFrontAndBackAsTheyAre) {
@@ -377,8 +428,7 @@ TEST(HostileMeshes, BinaryGarbageMgfIsAnErrorWithItsLine) {
   expect_error_everywhere(dir / "garbage.mgf", {"garbage.mgf:"});
 }
 
-// DISABLED: fails today (open bug, see issue 7 note); re-enable once fixed.
-TEST(HostileMeshes, DISABLED_BinaryGarbageMtlIsAnErrorNamingTheMtl) {
+TEST(HostileMeshes, BinaryGarbageMtlIsAnErrorNamingTheMtl) {
   const fs::path dir = scratch_dir();
   const fs::path obj = write_obj(dir, "badmtl.obj", "mtllib junk.mtl\nusemtl lamp\n" + unit_quad());
   write_file(dir / "junk.mtl", garbage(1 << 12, 4));

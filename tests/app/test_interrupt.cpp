@@ -130,6 +130,27 @@ TEST(Interrupt, CtrlCWithPartialWritesTheFinishedTiles) {
   EXPECT_GT(brightest, 0.0f);
 }
 
+// Progressive radiosity polls the same flag between shots and between blocks of receivers within
+// a shot: the Cornell box cut into ~50k patches (--mesh-area 100 of its 1.9e6) casts ~400k rays
+// per shot and would need hours to reach --threshold 1e-9, so only the poll can stop it in time.
+TEST(Interrupt, CtrlCStopsProgressiveRadiosityQuicklyAndWritesNothing) {
+  const fs::path dir = test::scratch_dir();
+  Child child = spawn_facerad({"render", (test::source_dir() / "scenes/cornell-box/cornell-box.json").string(), "-o",
+                               (dir / "out.exr").string(), "--method", "progressive", "--mesh-area", "100",
+                               "--threshold", "1e-9", "--width", "32", "--height", "32"},
+                              dir / "log.txt");
+  let_it_run();
+  ASSERT_EQ(waitpid(child.pid, nullptr, WNOHANG), 0) << "the solve ended before the interrupt: " << test::read_file(dir / "log.txt");
+  kill(child.pid, SIGINT);
+  double waited = 0;
+  const int status = wait_for(child, kStopSeconds, &waited);
+  const std::string log = test::read_file(dir / "log.txt");
+  EXPECT_EQ(status, 130) << "after " << waited << " s: " << log;
+  EXPECT_LT(waited, kStopSeconds);
+  EXPECT_NE(log.find("progressive radiosity interrupted"), std::string::npos) << log;
+  EXPECT_FALSE(fs::exists(dir / "out.exr"));
+}
+
 TEST(Interrupt, ASecondCtrlCExitsAtOnce) {
   const fs::path dir = test::scratch_dir();
   Child child = spawn_facerad(long_render(dir / "out.exr"), dir / "log.txt");

@@ -103,8 +103,7 @@ TEST(SafeOutput, RenderRefusesAnOutputThatIsAMeshOfAJsonScene) {
   EXPECT_EQ(read_file(dir / "meshes" / "lamp.obj"), before);
 }
 
-// DISABLED: `facerad cluster` does not yet refuse an output equal to an input (open bug, issue 7 note).
-TEST(SafeOutput, DISABLED_ClusterRefusesOutputsThatAreInputs) {
+TEST(SafeOutput, ClusterRefusesOutputsThatAreInputs) {
   const fs::path dir = scratch_dir();
   // The input's MTL is called clusters.mtl: --obj clusters.obj would write clusters.mtl over it.
   const fs::path obj = lamp_scene(dir, "lamp.obj", "clusters.mtl");
