@@ -181,7 +181,9 @@ MethodResult render_volume(const RenderInputs& in) {
   VolumeClusterStats cluster_stats;
   const ClusterTree tree = build_volume_cluster_tree(in.scene.mesh, &cluster_stats);
   out.phase_seconds.emplace_back("cluster", cluster_stats.seconds);
-  const FcrOptions options;
+  const MemoryBudget budget = MemoryBudget::from_option(in.settings.max_memory);  // checked while refining
+  FcrOptions options;
+  options.memory_budget = &budget;
   options.error = in.settings.fcr_error;  // the same --error and --rays as fcr: only the hierarchy
   options.rays = in.settings.fcr_rays;    // and the cluster transfer differ
   options.cluster_transfer = ClusterTransfer::kIsotropic;
