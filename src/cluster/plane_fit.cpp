@@ -21,9 +21,9 @@ Mat3d frame_around(const Vec3d& n) {
 // SelfAdjointEigenSolver::computeDirect (Eigen 3.4, direct_selfadjoint_eigenvalues<3>::run:
 // shift by the mean diagonal, scale into [-1, 1], closed-form roots, kernel of the shifted matrix
 // by the larger of two cross products) but only the one column: the cost of a merge needs the
-// normal, not the frame. When the smallest eigenvalue is not the most distinct one Eigen derives
-// column 0 differently; we return false and the caller runs Eigen itself. So the result is bit
-// for bit Eigen's (the bench's hierarchy hash checks it) at about half the work.
+// normal, not the frame. In the one case where Eigen derives column 0 differently we return false
+// and the caller runs Eigen itself. So the result is bit for bit Eigen's (the bench's hierarchy
+// hash checks it) at about half the work.
 bool smallest_eigenvector_direct(const Mat3d& mat, Vec3d& out) {
   using std::sqrt;
   const double shift = mat.trace() / 3.0;
@@ -54,7 +54,12 @@ bool smallest_eigenvector_direct(const Mat3d& mat, Vec3d& out) {
   const double root1 = c2_over_3 - rho * (cos_theta - s_sqrt3 * sin_theta);
   const double root2 = c2_over_3 + 2.0 * rho * cos_theta;
   if (!((root2 - root0) > Eigen::NumTraits<double>::epsilon())) return false;  // Eigen: identity (or NaN)
-  if (root2 - root1 > root1 - root0) return false;  // Eigen solves column 2 first
+  // Eigen takes the kernel of (scaled − root0·I) for column 0 both when root0 is the most distinct
+  // eigenvalue (first) and when root2 is (second, after column 2), except in the second case when
+  // root1 − root0 <= 2ε(root1 − root0) (i.e. a numerically double smallest root): it then
+  // re-orthogonalises column 2's representative instead. Only that case goes to Eigen.
+  const double d0 = root2 - root1, d1 = root1 - root0;
+  if (d0 > d1 && d1 <= 2 * Eigen::NumTraits<double>::epsilon() * d1) return false;
   // extract_kernel of scaled − root0·I.
   Mat3d tmp = scaled;
   tmp.diagonal().array() -= root0;
