@@ -300,7 +300,9 @@ Image render_gather(const Scene& scene, const RayScene& rays, const Camera& came
               RayHit hit;
               const Vec3f direction = camera_rays.direction(px, y, i, camera_rng);
               ++primary;
-              if (!rays.intersect(camera_rays.eye(), direction, 0.0f, infinity, hit) || !hit.front_facing) continue;
+              if (!rays.intersect(camera_rays.eye(), direction, 0.0f, infinity, hit)) continue;
+              face_the_viewer(options.twin, hit);  // a two-sided face's back is its twin's front
+              if (!hit.front_facing) continue;
               const Vec3f x = camera_rays.eye() + hit.t * direction;
               sum += gather_radiance(context, rays, hit.triangle, x, options, rng, visibility);
             }

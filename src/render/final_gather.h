@@ -29,6 +29,7 @@
 #include "scene/camera.h"
 #include "scene/ray_scene.h"
 #include "scene/scene.h"
+#include "scene/two_sided.h"
 
 namespace facerad {
 
@@ -55,6 +56,8 @@ struct GatherOptions {
   // instead of 3.35%; (0.02, 0.1): 35 rays, 3.6%; folding without roulette at 0.02: 25 rays, 4.9%.
   float roulette_share = 0.2f;
   int tile_size = 16;
+  // Two-sided faces split by split_two_sided (scene/two_sided.h): per triangle its twin, or empty.
+  std::span<const uint32_t> twin;
 };
 
 struct GatherStats {

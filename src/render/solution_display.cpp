@@ -17,12 +17,12 @@
 namespace facerad {
 
 Image render_flat(const Scene& scene, const RayScene& rays, const Camera& camera, const RadiositySolution& solution,
-                  int samples_per_pixel) {
+                  int samples_per_pixel, std::span<const uint32_t> twin) {
   if (solution.radiosity.size() != scene.mesh.triangle_count())
     throw std::runtime_error("render_flat: the radiosity solution does not match the scene's triangles");
   return render_primary_hits(camera, rays, samples_per_pixel, 0x666c6174ULL, [&](const RayHit& hit) {
     return flat_radiance(scene, solution, hit.triangle, hit.front_facing);
-  });
+  }, twin);
 }
 
 }  // namespace facerad
@@ -59,6 +59,7 @@ DisplayResult display_solution(const Scene& scene, const RayScene& rays, const C
       g.pixel_samples = options.pixel_samples;
       g.rays_per_link = options.gather_rays;
       g.seed = options.seed;
+      g.twin = options.twin;
       GatherStats stats;
       out.image = render_gather(scene, rays, camera, *fcr, g, &stats);
       out.metadata.emplace_back("facerad:gather_rays", std::to_string(options.gather_rays));
@@ -78,12 +79,13 @@ DisplayResult display_solution(const Scene& scene, const RayScene& rays, const C
       break;
     }
     case DisplayMode::kSmooth:
-      out.image = render_smooth(scene, rays, camera, solution, options.pixel_samples, options.crease_angle_deg);
+      out.image = render_smooth(scene, rays, camera, solution, options.pixel_samples, options.crease_angle_deg,
+                                options.twin);
       std::snprintf(text, sizeof text, "%g", options.crease_angle_deg);
       out.metadata.emplace_back("facerad:crease_angle_deg", text);
       break;
     case DisplayMode::kFlat:
-      out.image = render_flat(scene, rays, camera, solution, options.pixel_samples);
+      out.image = render_flat(scene, rays, camera, solution, options.pixel_samples, options.twin);
       break;
   }
   out.phase_seconds.emplace_back(display_mode_name(options.mode), phase.seconds());
