@@ -20,8 +20,10 @@ struct ClusterOptions {
   // node's frame); larger nodes merge their children's boxes conservatively. Exact work per face
   // is bounded by the number of its ancestors below this size, so the phase stays O(n·log T).
   uint32_t exact_box_faces = 256;
-  // Heap discipline for the greedy contraction: lazy invalidation (stale entries carry an old
-  // version and are skipped when popped) or an indexed heap with decrease/increase-key.
+  // Heap discipline for the greedy contraction (both give the same hierarchy bit for bit):
+  // kLazy: entries are lower bounds of their edge's cost (stale ones skipped when popped), and a
+  //   neighbour's re-evaluation is deferred under a cheap bound until it surfaces (cluster_cost.h,
+  //   face_clustering.cpp); kIndexed: decrease/increase-key, every cost evaluated at once.
   enum class Heap { kLazy, kIndexed } heap = Heap::kLazy;
 };
 
@@ -43,7 +45,7 @@ struct ClusterStats {
   size_t cost_bounds = 0;                // lazy heap: neighbour updates queued under a lower bound instead
   size_t heap_pushes = 0;
   size_t stale_pops = 0;                 // lazy heap only
-  size_t heap_peak_entries = 0;
+  size_t heap_peak_entries = 0;          // lazy: pushed entries (beyond the sorted initial run)
   size_t roots = 0;
 };
 
