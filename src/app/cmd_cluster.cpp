@@ -199,7 +199,7 @@ void run_cluster(const ClusterSettings& s) {
     std::printf("wrote %s\n", s.obj.c_str());
   }
   if (!s.image.empty()) {
-    Camera camera = scene.camera ? *scene.camera : Camera::framing(scene.mesh.bounds());
+    Camera camera = scene.camera_or_framing();  // the same automatic framing as render
     if (s.width > 0) camera.width = s.width;
     if (s.height > 0) camera.height = s.height;
     RayScene rays(scene.mesh);

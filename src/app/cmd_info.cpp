@@ -6,6 +6,7 @@
 
 #include "app/command_registry.h"
 #include "scene/mesh_topology.h"
+#include "scene/scene_framing.h"
 #include "scene/scene_loader.h"
 #include "scene/timer.h"
 
@@ -98,10 +99,18 @@ void run_info(const InfoOptions& options) {
   row("total area", format_number(mesh.total_area()));
   row("emitted power (RGB)", format_vec(power));
   row("bounds", format_vec(bounds.lower.array()) + " .. " + format_vec(bounds.upper.array()));
-  row("camera", std::string(scene.camera ? "from the scene" : "framing the bounds") + ": eye " +
+  row("camera", std::string(scene.camera ? "from the scene" : "automatic framing") + ": eye " +
                     format_vec(camera.eye.array()) + ", look_at " + format_vec(camera.look_at.array()) +
                     ", fov_y " + format_number(camera.fov_y_deg) + " deg, " + std::to_string(camera.width) +
                     "x" + std::to_string(camera.height));
+  if (!scene.camera) {
+    const FramingAnalysis f = analyze_framing(mesh);
+    char text[192];
+    std::snprintf(text, sizeof text, "up %s, %s (faces facing x/y/z: %.4g/%.4g/%.4g; floor %.2f, ceiling %.2f of the footprint)",
+                  f.up == UpAxis::kZ ? "+z" : "+y", f.room ? "inside the room" : "outside", f.facing_area_m2[0],
+                  f.facing_area_m2[1], f.facing_area_m2[2], f.floor_cover, f.ceiling_cover);
+    row("framing", text);
+  }
   std::printf("topology\n");
   row("  edges", std::to_string(c.edges));
   row("  boundary edges", std::to_string(c.boundary_edges));

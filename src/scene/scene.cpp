@@ -1,5 +1,7 @@
 #include "scene/scene.h"
 
+#include "scene/scene_framing.h"
+
 namespace facerad {
 
 size_t Scene::emitter_triangle_count() const {
@@ -18,6 +20,7 @@ Rgb Scene::emitted_power() const {
   return power;
 }
 
-Camera Scene::camera_or_framing() const { return camera ? *camera : Camera::framing(mesh.bounds()); }
+// No camera in the file: scene_framing.h picks the up axis and inside/outside.
+Camera Scene::camera_or_framing() const { return camera ? *camera : frame_scene(mesh); }
 
 }  // namespace facerad

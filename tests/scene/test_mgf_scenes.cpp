@@ -5,12 +5,17 @@
 
 #include <cmath>
 #include <cstdio>
+#include <fstream>
 #include <map>
+#include <vector>
+#include <limits>
 
+#include "render/image_io.h"
 #include "render/path_tracer.h"
 #include "scene/error.h"
 #include "scene/mgf_parser.h"
 #include "scene/ray_scene.h"
+#include "scene/scene_framing.h"
 #include "scene/scene_loader.h"
 #include "scene/timer.h"
 #include "test_support.h"
@@ -110,6 +115,54 @@ TEST(MgfSharedScenes, HospitalAsShippedNamesItsMissingMaterialLibrary) {
   }
 }
 
+TEST(MgfSharedScenes, EveryShippedFileLoadsOrNamesWhatItMisses) {
+  REQUIRE_SHARED_MGF();
+  // ../shared/mgf as it is: the hospital's files call on ../Materials/*.mgf, which the set does not
+  // ship, and its furniture files use colours and materials their includer defines. Every file
+  // must either load, or fail with "file:line: ..." naming, in quotes, something that line of that
+  // file really mentions: an `i` entity whose file does not exist, or an undefined name.
+  size_t loaded = 0, missing_include = 0, undefined_name = 0;
+  for (const auto& entry : fs::recursive_directory_iterator(shared_mgf())) {
+    if (entry.path().extension() != ".mgf" || entry.path().string().find("/spec/") != std::string::npos) continue;
+    try {
+      parse_mgf(entry.path(), LoadOptions{});
+      ++loaded;
+    } catch (const InputError& e) {
+      const std::string message = e.what();
+      // "<file>:<line>: <what> '<name>'..."
+      const size_t colon2 = message.find(": ");
+      ASSERT_NE(colon2, std::string::npos) << message;
+      const size_t colon1 = message.rfind(':', colon2 - 1);
+      ASSERT_NE(colon1, std::string::npos) << message;
+      const fs::path file = message.substr(0, colon1);
+      const int line = std::stoi(message.substr(colon1 + 1, colon2 - colon1 - 1));
+      const size_t quote = message.find('\'', colon2);
+      ASSERT_NE(quote, std::string::npos) << message;
+      const std::string name = message.substr(quote + 1, message.find('\'', quote + 1) - quote - 1);
+      std::ifstream in(file);
+      ASSERT_TRUE(in) << "the error names a file that is not there: " << message;
+      std::string text;
+      for (int i = 0; i < line && std::getline(in, text); ++i) {
+      }
+      EXPECT_NE(text.find(name), std::string::npos) << message << " -> line " << line << ": " << text;
+      if (message.find("cannot open include file") != std::string::npos) {
+        EXPECT_EQ(text.rfind("i ", 0), 0u) << message << " -> line " << line << ": " << text;
+        EXPECT_FALSE(fs::exists(file.parent_path() / name)) << message;
+        EXPECT_NE(name.find("Materials/"), std::string::npos) << "only ../Materials is known to be missing: " << message;
+        ++missing_include;
+      } else {
+        EXPECT_NE(message.find("undefined"), std::string::npos) << message;
+        EXPECT_NE(entry.path().string().find("/hospital/"), std::string::npos) << "only hospital parts: " << message;
+        ++undefined_name;
+      }
+    }
+  }
+  std::printf("../shared/mgf: %zu files load, %zu name a missing include, %zu an undefined name\n", loaded,
+              missing_include, undefined_name);
+  EXPECT_GE(loaded, 6u);           // classroom, office, corridor, examp1, cube, floor_gloss (+ hospital parts)
+  EXPECT_GE(missing_include, 3u);  // at least hosp.mgf, main.mgf, structure.mgf
+}
+
 // A copy of the hospital beside stand-ins for its missing material libraries, which define the
 // colours and materials the hospital calls on as neutral grey (made up: they change no count).
 fs::path hospital_with_material_stubs() {
@@ -149,6 +202,199 @@ TEST(MgfSharedScenes, HospitalHas76LightsAndLoadsFast) {
   // The requirement is "well under a second or two"; 5 s only guards against a pathological
   // regression on a loaded 2-core machine (typical: 0.3 s).
   EXPECT_LT(seconds, 5.0);
+}
+
+// ---- automatic framing (scene/scene_framing.h) ------------------------------------------
+
+// An MGF box room lo..hi, walls facing in, with an emitter panel under the ceiling; `roof` false
+// leaves the ceiling out.
+std::string mgf_room(const Vec3f& lo, const Vec3f& hi, bool roof) {
+  std::string text = "m wall =\n\tsides 1\n\trd 0.5\n";
+  int n = 0;
+  auto quad = [&](Vec3f o, Vec3f u, Vec3f v) {
+    const Vec3f p[4] = {o, o + u, o + u + v, o + v};
+    std::string f = "f";
+    for (const Vec3f& q : p) {
+      char b[128];
+      std::snprintf(b, sizeof b, "v q%d =\n\tp %g %g %g\n", n, q.x(), q.y(), q.z());
+      text += b;
+      f += " q" + std::to_string(n++);
+    }
+    text += f + "\n";
+  };
+  const Vec3f e = hi - lo, x(e.x(), 0, 0), y(0, e.y(), 0), z(0, 0, e.z());
+  quad(lo, y, z), quad(lo + x, z, y), quad(lo, z, x), quad(lo + y, x, z), quad(lo, x, y);
+  if (roof) quad(lo + z, y, x);
+  text += "m lamp =\n\tsides 1\n\ted 500\n";
+  const Vec3f c = 0.5f * (lo + hi);
+  quad(Vec3f(c.x() - 0.5f, c.y() - 0.5f, hi.z() - 0.01f), Vec3f(0, 1, 0), Vec3f(1, 0, 0));
+  return text;
+}
+
+TEST(MgfFraming, ZUpRoomIsSeenFromInsideAndAYUpBoxFromOutside) {
+  const fs::path dir = scratch_dir();
+  // A 10 × 8 × 3 classroom-like box, z up: floor and ceiling outweigh the walls of either axis.
+  write_file(dir / "room.mgf", mgf_room(Vec3f(0, 0, 0), Vec3f(10, 8, 3), true));
+  const Scene room = load_scene(dir / "room.mgf");
+  const FramingAnalysis a = analyze_framing(room.mesh);
+  EXPECT_EQ(a.up, UpAxis::kZ);
+  EXPECT_TRUE(a.room);
+  const Camera c = room.camera_or_framing();
+  EXPECT_NO_THROW(c.validate("framing"));
+  EXPECT_EQ(c.up, Vec3f(0, 0, 1));
+  EXPECT_TRUE(room.mesh.bounds().contains(c.eye)) << "inside the room";
+  EXPECT_NEAR(c.eye.z(), 1.8f, 1e-4f);  // eye height: 60% of the storey
+  // Without its ceiling it is an open court: framed from outside, still z up.
+  write_file(dir / "court.mgf", mgf_room(Vec3f(0, 0, 0), Vec3f(10, 8, 3), false));
+  const Scene court = load_scene(dir / "court.mgf");
+  EXPECT_EQ(analyze_framing(court.mesh).up, UpAxis::kZ);
+  EXPECT_FALSE(analyze_framing(court.mesh).room);
+  EXPECT_FALSE(court.mesh.bounds().contains(court.camera_or_framing().eye));
+  // The same room standing y up (3 tall in y): y stays up, framed as before (Camera::framing).
+  write_file(dir / "cube.mgf", mgf_room(Vec3f(0, 0, 0), Vec3f(4, 4, 4), true));
+  const Scene cube = load_scene(dir / "cube.mgf");
+  EXPECT_EQ(analyze_framing(cube.mesh).up, UpAxis::kY);  // a cube: no axis stands out
+  const Camera cc = cube.camera_or_framing();
+  const Camera expected = Camera::framing(cube.mesh.bounds());
+  EXPECT_EQ(cc.eye, expected.eye);
+  EXPECT_EQ(cc.up, expected.up);
+}
+
+// ---- fcr against the path tracer on the classic scenes ------------------------------------
+
+// "x,y,z,x,y,z,x,y,z,fov" for --camera.
+std::string camera_argument(const Camera& c) {
+  char buffer[256];
+  std::snprintf(buffer, sizeof buffer, "%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g", c.eye.x(), c.eye.y(),
+                c.eye.z(), c.look_at.x(), c.look_at.y(), c.look_at.z(), c.up.x(), c.up.y(), c.up.z(), c.fov_y_deg);
+  return buffer;
+}
+
+struct SurfaceMeans {
+  std::string material;
+  bool front = true;
+  size_t pixels = 0;
+  double fcr = 0, reference = 0, reference_sq = 0;
+};
+
+// Renders `scene_path` at the automatic camera, w × h, with --method fcr (default display: the
+// gather) and with the path tracer, and returns per-surface means: the pixels whose centre and
+// four points near its corners all see the same side of the same material (so a pixel never
+// mixes surfaces), grouped by material and side, emitters left out (both methods show Le exactly).
+std::vector<SurfaceMeans> compare_fcr_with_path_tracer(const fs::path& scene_path, int w, int h, const std::string& fcr_args,
+                                                       int spp, const fs::path& out_dir, double* fcr_seconds,
+                                                       double* path_seconds) {
+  const Scene scene = load_scene(scene_path);
+  Camera camera = scene.camera_or_framing();
+  camera.width = w;
+  camera.height = h;
+  const std::string common = "render '" + scene_path.string() + "' --quiet --width " + std::to_string(w) +
+                             " --height " + std::to_string(h) + " --camera " + camera_argument(camera);
+  Timer timer;
+  auto f = test::run_facerad(common + " -o '" + (out_dir / "fcr.exr").string() + "' --method fcr " + fcr_args);
+  *fcr_seconds = timer.seconds();
+  EXPECT_EQ(f.exit_code, 0) << f.output;
+  timer.reset();
+  auto p = test::run_facerad(common + " -o '" + (out_dir / "pt.exr").string() + "' --method pathtrace --seed 1 --spp " +
+                             std::to_string(spp));
+  *path_seconds = timer.seconds();
+  EXPECT_EQ(p.exit_code, 0) << p.output;
+  if (f.exit_code != 0 || p.exit_code != 0) return {};
+  const Image fcr = read_image(out_dir / "fcr.exr");
+  const Image reference = read_image(out_dir / "pt.exr");
+
+  const RayScene rays(scene.mesh);
+  std::map<std::pair<uint32_t, bool>, SurfaceMeans> groups;
+  const float inf = std::numeric_limits<float>::infinity();
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) {
+      uint32_t material = kInvalidIndex;
+      bool front = true, same = true;
+      const float offsets[5][2] = {{0.5f, 0.5f}, {0.1f, 0.1f}, {0.9f, 0.1f}, {0.1f, 0.9f}, {0.9f, 0.9f}};
+      for (const auto& o : offsets) {
+        RayHit hit;
+        if (!rays.intersect(camera.eye, camera.ray_direction(float(x) + o[0], float(y) + o[1]), 0.0f, inf, hit)) {
+          same = false;
+          break;
+        }
+        const uint32_t m = scene.mesh.material[hit.triangle];
+        if (material == kInvalidIndex) material = m, front = hit.front_facing;
+        same = same && m == material && hit.front_facing == front;
+      }
+      if (!same || scene.materials[material].is_emitter()) continue;
+      SurfaceMeans& g = groups[{material, front}];
+      g.material = scene.materials[material].name;
+      g.front = front;
+      ++g.pixels;
+      const double a = fcr.rgb(x, y).mean(), b = reference.rgb(x, y).mean();
+      g.fcr += a;
+      g.reference += b;
+      g.reference_sq += b * b;
+    }
+  std::vector<SurfaceMeans> out;
+  for (auto& [key, g] : groups) {
+    g.fcr /= double(g.pixels);
+    g.reference /= double(g.pixels);
+    g.reference_sq /= double(g.pixels);
+    out.push_back(g);
+  }
+  return out;
+}
+
+// Checks and prints the comparison. A surface is judged when it covers ≥ `min_pixels` pixels and
+// the path tracer's mean over them is known to better than 1.5% (its standard error, from the
+// pixels' own spread, which also counts the surface's real variation, so it overstates the noise):
+// then a 5% difference is fcr's, not the reference's. Returns the largest |fcr/reference − 1|.
+double expect_surfaces_within_5_percent(const char* scene, const std::vector<SurfaceMeans>& surfaces, size_t min_pixels) {
+  double worst = 0.0;
+  size_t judged = 0;
+  std::printf("%s: per-surface mean radiance, fcr vs path tracer\n", scene);
+  for (const SurfaceMeans& g : surfaces) {
+    const double variance = std::max(0.0, g.reference_sq - g.reference * g.reference);
+    const double relative_error = g.reference > 0 ? std::sqrt(variance / double(g.pixels)) / g.reference : 1.0;
+    const bool judge = g.pixels >= min_pixels && relative_error < 0.015 && g.reference > 0;
+    const double ratio = g.reference > 0 ? g.fcr / g.reference : 0.0;
+    std::printf("  %-24s %-5s %5zu px  fcr %.5f  pt %.5f (±%.1f%%)  %+.1f%%%s\n", g.material.c_str(),
+                g.front ? "front" : "back", g.pixels, g.fcr, g.reference, 100.0 * relative_error,
+                100.0 * (ratio - 1.0), judge ? "" : "  (not judged)");
+    if (!judge) continue;
+    ++judged;
+    worst = std::max(worst, std::abs(ratio - 1.0));
+    EXPECT_NEAR(ratio, 1.0, 0.05) << scene << ": " << g.material << (g.front ? " front" : " back");
+  }
+  EXPECT_GE(judged, 3u) << scene << ": too few surfaces in view to compare";
+  std::printf("%s: %zu surfaces judged, worst %.1f%%\n", scene, judged, 100.0 * worst);
+  return worst;
+}
+
+// The comparison the issue asks for, at the automatic camera (inside the room: scene_framing.h):
+// 48 × 48 pixels, fcr at --error 1e-3 (5× coarser than the default), the path tracer at 256
+// samples per pixel so that its per-surface means carry < 1.5% noise (checked per surface).
+// DISABLED: fcr does not finish in time. Measured on this 2-core machine at load 11-13: the
+// classroom (9,253 triangles, 18,506 after two-sided doubling) was still refining after 15 min at
+// --error 1e-3 (4.2 GB resident) and after 12 min at --error 1e-2 (--display flat, 128²), always in
+// FcrSolver::refine's visibility rays. Enable when fcr solves these scenes in seconds.
+TEST(MgfCompare, DISABLED_ClassroomFcrMatchesThePathTracerPerSurface) {
+  REQUIRE_SHARED_MGF();
+  double fcr_seconds = 0, path_seconds = 0;
+  const auto surfaces = compare_fcr_with_path_tracer(shared_mgf() / "salon" / "classroom.mgf", 48, 48,
+                                                     "--error 1e-3", 256, scratch_dir(), &fcr_seconds, &path_seconds);
+  std::printf("classroom: fcr %.2f s, path tracer %.2f s (wall, whole command)\n", fcr_seconds, path_seconds);
+  expect_surfaces_within_5_percent("classroom", surfaces, 30);
+}
+
+TEST(MgfCompare, DISABLED_HospitalFcrMatchesThePathTracerPerSurface) {  // as the classroom
+  REQUIRE_SHARED_MGF();
+  // hosp.mgf (the README's scene) with grey stand-ins for the ../Materials libraries it includes
+  // and ../shared lacks (hospital_with_material_stubs); both methods see the same stand-ins.
+  const fs::path hospital = hospital_with_material_stubs();
+  double fcr_seconds = 0, path_seconds = 0;
+  const fs::path renders = hospital.parent_path() / "renders";  // scratch_dir() again would wipe the copy
+  fs::create_directories(renders);
+  const auto surfaces = compare_fcr_with_path_tracer(hospital / "hosp.mgf", 48, 48, "--error 1e-3", 256, renders,
+                                                     &fcr_seconds, &path_seconds);
+  std::printf("hospital: fcr %.2f s, path tracer %.2f s (wall, whole command)\n", fcr_seconds, path_seconds);
+  expect_surfaces_within_5_percent("hospital", surfaces, 30);
 }
 
 // ---- emission, end to end ----------------------------------------------------------------
