@@ -370,10 +370,11 @@ double expect_surfaces_within_5_percent(const char* scene, const std::vector<Sur
 // The comparison the issue asks for, at the automatic camera (inside the room: scene_framing.h):
 // 48 × 48 pixels, fcr at --error 1e-3 (5× coarser than the default), the path tracer at 256
 // samples per pixel so that its per-surface means carry < 1.5% noise (checked per surface).
-// DISABLED: fcr does not finish in time. Measured on this 2-core machine at load 11-13: the
-// classroom (9,253 triangles, 18,506 after two-sided doubling) was still refining after 15 min at
-// --error 1e-3 (4.2 GB resident) and after 12 min at --error 1e-2 (--display flat, 128²), always in
-// FcrSolver::refine's visibility rays. Enable when fcr solves these scenes in seconds.
+// DISABLED: fcr does not finish in time, nor agree. Measured on this 2-core machine at load 7-13:
+// the classroom (9,253 triangles, 18,506 after two-sided doubling) at --error 1e-2 --rays 4
+// --display flat took 1,218 s wall (refine 1,151 s, 13.65 M links, 89,659 elements, peak 6.8 GB),
+// and its image's mean is 29% below the path tracer's (facerad compare: ratio of means 0.70-0.72);
+// at --error 1e-3 it was still refining after 15 min. Enable when fcr solves these in seconds.
 TEST(MgfCompare, DISABLED_ClassroomFcrMatchesThePathTracerPerSurface) {
   REQUIRE_SHARED_MGF();
   double fcr_seconds = 0, path_seconds = 0;
