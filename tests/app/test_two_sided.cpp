@@ -168,12 +168,13 @@ TEST(TwoSided, TwinBehindNeverShadowsItsOriginalButThePairStillBlocks) {
   EXPECT_EQ(checked, 200);
 }
 
-// DISABLED: fails today, cause not yet found. Measured at error 1e-4 with the greedy tree: the
+// DISABLED: the solver fails it, not the twins. Measured at error 1e-4 with the greedy tree: the
 // panel's two sides come out at 0.796 W/m² each instead of 1.117 (-29%) and the walls 3-4% low,
-// while the same cube without the panel is within 0.2%. A two-sided panel dividing the cube from
-// wall to wall fails the same way (-29%); exactly coplanar twins give -30%. Whether the deficit is
-// the solver's (any surface inside a furnace) or the twins' is open: the fcr-vs-path-tracer test
-// below, a lit two-sided panel, passes on both sides within 1.1%.
+// while the same cube without the panel is within 0.2%. The deficit does not depend on the twin
+// gap: -30% exactly coplanar, -29% at the default 4 eps, -29% and -29% with the twin sheet 0.02
+// and 0.1 behind (then simply two one-sided quads back to back, whose fronts should still get
+// about 1.08). So fcr under-delivers to a surface floating inside an enclosure (open, for the
+// solver's owner). The fcr-vs-path-tracer test below, a lit two-sided panel, passes within 1.1%.
 TEST(TwoSided, DISABLED_FurnaceGivesEveryTwoSidedSideEmissionOverOneMinusReflectance) {
   // A closed unit cube (one-sided walls facing in) with a two-sided panel across its middle, all
   // of reflectance ρ and emission Eᵉ: in a closed furnace every side of every surface has
