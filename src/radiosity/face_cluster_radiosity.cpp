@@ -200,7 +200,7 @@ class FcrSolver {
     }
     // A link into a curved receiver that other links light from other sides: its part of the
     // vector sum may cancel (cancellation_loss); split the receiver while that loss exceeds ε.
-    if (bound <= epsilon && !is_planar(h_.kind[r]) && h_.can_split(r) && float(options_.inexact_link_penalty) * cancellation_loss(r) > epsilon &&
+    if (bound <= epsilon && !is_planar(h_.kind[r]) && h_.can_split(r) && cancellation_loss(r) > epsilon &&
         !receiver_faces_source(h_, s, r)) {
       d.action = Action::kSplitReceiver;
       return d;
