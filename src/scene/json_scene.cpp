@@ -232,6 +232,22 @@ Scene load_json_scene(const std::filesystem::path& path, const LoadOptions& opti
     // nlohmann's message is "[json.exception.parse_error.101] parse error at line L, column C: ...".
     size_t colon = what.find(": ");
     throw_input_error(file, line, "JSON syntax error: " + (colon == std::string::npos ? what : what.substr(colon + 2)));
+  } catch (const json::out_of_range& e) {
+    // A number beyond double ("1E99999", found by fuzzing): nlohmann throws out_of_range 406
+    // "number overflow parsing '<token>'" with no position; the token's first occurrence gives
+    // the line. Any other out_of_range is reported the same way, without a line.
+    const std::string what = e.what();
+    const size_t open = what.find("parsing '"), close = what.rfind('\'');
+    size_t line = 0;
+    std::string token;
+    if (open != std::string::npos && close > open + 9) {
+      token = what.substr(open + 9, close - open - 9);
+      const size_t at = text.find(token);
+      if (at != std::string::npos) line = 1 + size_t(std::count(text.begin(), text.begin() + std::ptrdiff_t(at), '\n'));
+    }
+    if (token.size() > 40) token = token.substr(0, 40) + "...";
+    throw_input_error(file, line, token.empty() ? std::string("JSON number out of range")
+                                                : "JSON number out of range: '" + token + "'");
   }
 
   JsonReader in(file);

@@ -422,6 +422,15 @@ TEST(HostileMeshes, BinaryGarbageJsonIsAnErrorWithItsLine) {
   expect_error_everywhere(dir / "garbage.json", {"garbage.json:", "JSON"});
 }
 
+// Found by fuzz_json_scene (scripts/fuzz.sh): a number beyond double made nlohmann throw
+// out_of_range, which escaped the loader's parse_error handler (the CLI would print it without a
+// line; the fuzzer saw an uncaught exception).
+TEST(HostileMeshes, JsonNumberBeyondDoubleIsAnErrorWithItsLine) {
+  const fs::path dir = scratch_dir();
+  write_file(dir / "overflow.json", "{\"camera\": {\n  \"eye\": [0, 666.66E66666666666666666666, 1],\n  \"look_at\": [0, 0, 0]}}\n");
+  expect_error_everywhere(dir / "overflow.json", {"overflow.json:2", "JSON number out of range", "666.66E6666"});
+}
+
 TEST(HostileMeshes, BinaryGarbageMgfIsAnErrorWithItsLine) {
   const fs::path dir = scratch_dir();
   write_file(dir / "garbage.mgf", garbage(1 << 16, 3));
