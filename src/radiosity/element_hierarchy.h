@@ -10,7 +10,8 @@
 // formation order) and copied into an element when it is materialised.
 //
 // Only one-sided faces are modelled: a face receives and emits on its front (counter-clockwise)
-// side. Two-sided materials are treated as front-only (the solver logs a warning).
+// side. Two-sided materials are split into twin one-sided faces before (scene/two_sided.h); the
+// solver treats any left as front-only (and logs a warning).
 #pragma once
 #include <array>
 #include <vector>

@@ -516,7 +516,7 @@ FcrResult FcrSolver::run() {
   for (size_t t = 0; t < scene_.mesh.triangle_count(); ++t) two_sided += scene_.material_of(t).two_sided ? 1 : 0;
   if (two_sided > 0)
     log_warning("fcr: " + std::to_string(two_sided) +
-                " two-sided triangles are solved one-sided (front only); use --method progressive for them");
+                " two-sided triangles are solved one-sided (front only); split them first (scene/two_sided.h)");
 
   double refine_seconds = 0, solve_seconds = 0;
   double reflected = 0;
@@ -528,6 +528,7 @@ FcrResult FcrSolver::run() {
       const int level = std::max(0, levels - round);
       const double epsilon = final_epsilon * std::pow(4.0, level);
       RoundRecord record;
+      const size_t links_before = links_.size() + dormant_.size();
       Timer t_refine;
       const bool refined = refine(float(epsilon), round == 0, record);
       record.refine_seconds = t_refine.seconds();
@@ -542,6 +543,11 @@ FcrResult FcrSolver::run() {
                                              record.refine_seconds, record.solve_seconds, refined));
       log_verbose(stats.rounds_json.back());
       if (!refined && level == 0) break;
+      // At the final ε a round re-examines every link after the new solve raised the radiosity
+      // estimates; once it splits under 1% of the links the rest of the sequence is a tail of
+      // near-threshold links (Cornell box: rounds 5–7 split 1.1%, 0.01%, 0% of the links for 30%
+      // of the solve time), so stop there.
+      if (level == 0 && round > 0 && links_.size() + dormant_.size() < size_t(1.01 * double(links_before))) break;
     }
   }
   Timer t_push;
