@@ -20,7 +20,6 @@ using facerad::bench::lit_room;
 
 namespace {
 
-
 struct Figures {
   double cluster_s = 0, solve_s = 0, refine_s = 0;
   size_t triangles = 0, links = 0, elements = 0, rays = 0;

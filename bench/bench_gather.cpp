@@ -37,7 +37,6 @@ float g_share = GatherOptions{}.traced_share;
 float g_roulette = GatherOptions{}.roulette_share;
 bool g_trust = false;
 
-
 void bench_scene(Scene scene, int width, int height, const char* images) {
   Timer timer;
   RayScene rays(scene.mesh);
