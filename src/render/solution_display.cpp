@@ -2,12 +2,14 @@
 
 #include <tbb/parallel_for.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <limits>
 #include <optional>
 #include <stdexcept>
 
 #include "render/camera_rays.h"
+#include "render/final_gather.h"
 #include "render/primary_hit_image.h"
 #include "render/sampling.h"
 #include "render/smooth_display.h"
@@ -22,6 +24,30 @@ Image render_flat(const Scene& scene, const RayScene& rays, const Camera& camera
     throw std::runtime_error("render_flat: the radiosity solution does not match the scene's triangles");
   return render_primary_hits(camera, rays, samples_per_pixel, 0x666c6174ULL, [&](const RayHit& hit) {
     return flat_radiance(scene, solution, hit.triangle, hit.front_facing);
+  }, twin);
+}
+
+// Flat per leaf element: the hit point's leaf of the materialised hierarchy (a sub-triangle, a
+// triangle or a frontier cluster) shows its own constant B = Eᵉ + ρ·max(0, n·Ẽ_leaf), the value the
+// final push averages into its triangle. So the picture shows the elements the solver refined to,
+// not the input triangles.
+Image render_flat_elements(const Scene& scene, const RayScene& rays, const Camera& camera, const FcrResult& result,
+                           int samples_per_pixel, std::span<const uint32_t> twin) {
+  const GatherContext context = make_gather_context(scene, result);
+  const ElementHierarchy& h = result.hierarchy;
+  if (h.face_normal.size() != scene.mesh.triangle_count() || result.irradiance.size() < h.element_count())
+    throw std::runtime_error("render_flat_elements: the solution does not match the scene's triangles");
+  const TriangleMesh& mesh = scene.mesh;
+  return render_primary_hits(camera, rays, samples_per_pixel, 0x666c6174ULL, [&](const RayHit& hit) {
+    if (!hit.front_facing) return Rgb(Rgb::Zero());
+    const uint32_t t = hit.triangle;
+    const Vec3f x = (1.0f - hit.u - hit.v) * mesh.corner(t, 0) + hit.u * mesh.corner(t, 1) + hit.v * mesh.corner(t, 2);
+    const uint32_t leaf = context.leaf_at(t, x);
+    Rgb b = h.face_emitted_radiosity[t];
+    if (leaf != kInvalidIndex)
+      for (int c = 0; c < 3; ++c)
+        b[c] += h.face_reflectance[t][c] * std::max(0.0f, h.face_normal[t].dot(result.irradiance[leaf][c]));
+    return Rgb(b / kPi);
   }, twin);
 }
 
@@ -85,7 +111,8 @@ DisplayResult display_solution(const Scene& scene, const RayScene& rays, const C
       out.metadata.emplace_back("facerad:crease_angle_deg", text);
       break;
     case DisplayMode::kFlat:
-      out.image = render_flat(scene, rays, camera, solution, options.pixel_samples, options.twin);
+      out.image = fcr ? render_flat_elements(scene, rays, camera, *fcr, options.pixel_samples, options.twin)
+                      : render_flat(scene, rays, camera, solution, options.pixel_samples, options.twin);
       break;
   }
   out.phase_seconds.emplace_back(display_mode_name(options.mode), phase.seconds());

@@ -32,6 +32,11 @@ inline Rgb flat_radiance(const Scene& scene, const RadiositySolution& solution, 
 Image render_flat(const Scene& scene, const RayScene& rays, const Camera& camera, const RadiositySolution& solution,
                   int samples_per_pixel, std::span<const uint32_t> twin = {});
 
+// Flat per leaf element of a face cluster radiosity solution (the elements the solver refined to:
+// sub-triangles, triangles, frontier clusters), each at its own constant radiosity.
+Image render_flat_elements(const Scene& scene, const RayScene& rays, const Camera& camera, const FcrResult& result,
+                           int samples_per_pixel, std::span<const uint32_t> twin = {});
+
 }  // namespace facerad
 
 // ---- Every display of a radiosity solution, for the `render` command ------------------------

@@ -69,7 +69,7 @@ TEST(Gather, CornellBoxMatchesThePathTracerBetterThanFlat) {
   timer.reset();
   const Image gathered = render_gather(scene, rays, camera, result, gather, &stats);
   const double gather_seconds = timer.seconds();
-  const Image flat = render_flat(scene, rays, camera, result.solution, gather.pixel_samples);
+  const Image flat = render_flat_elements(scene, rays, camera, result, gather.pixel_samples);
   const Image smooth = render_smooth(scene, rays, camera, result.solution, gather.pixel_samples);
 
   // Two figures, both asserted. The whole image is the measure, but its norm is ~90% the
