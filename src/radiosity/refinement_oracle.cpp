@@ -51,6 +51,13 @@ bool receiver_faces_source(const ElementHierarchy& h, uint32_t s, uint32_t r) {
   return faces_all(h, r, -d / distance, spread_of(h, s, r, distance));
 }
 
+bool receiver_turns_away(const ElementHierarchy& h, uint32_t s, uint32_t r) {
+  const Vec3f d = h.centroid[r] - h.centroid[s];
+  const float distance = d.norm();
+  if (!(distance > 0)) return false;
+  return projected_area_bound(h, r, -d / distance, spread_of(h, s, r, distance)) <= 0.0f;
+}
+
 float link_power_bound(const ElementHierarchy& h, uint32_t source, uint32_t receiver, float source_radiosity,
                        float receiver_reflectance) {
   const Vec3f d = h.centroid[receiver] - h.centroid[source];

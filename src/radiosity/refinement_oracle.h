@@ -48,6 +48,10 @@ bool link_is_vector_exact(const ElementHierarchy& h, uint32_t s, uint32_t r);
 // True when every face of the receiver r faces every point of s (the receiver end of the above).
 bool receiver_faces_source(const ElementHierarchy& h, uint32_t s, uint32_t r);
 
+// True when no face of the receiver r can face any point of s (its normal cone, widened by the
+// link's spread, lies wholly in the half-space turned away from s): the link carries nothing.
+bool receiver_turns_away(const ElementHierarchy& h, uint32_t s, uint32_t r);
+
 // ρ_r · B̂_s · A_up,s · A_up,r / (π d² + A_s): an upper bound on the reflected power the link's
 // error can affect (W, luminance). Infinite when the centroids coincide.
 float link_power_bound(const ElementHierarchy& h, uint32_t source, uint32_t receiver, float source_radiosity,

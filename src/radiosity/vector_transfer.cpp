@@ -1,8 +1,11 @@
 #include "radiosity/vector_transfer.h"
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "radiosity/form_factor.h"
+#include "radiosity/refinement_oracle.h"
 
 namespace facerad {
 
@@ -36,6 +39,12 @@ Link make_link(const ElementHierarchy& h, uint32_t source, uint32_t receiver, fl
   link.visibility = visibility;
   const bool receiver_planar = is_planar(h.kind[receiver]);
   const Vec3f receiver_normal = receiver_planar ? h.face_normal[h.node[receiver]] : Vec3f::Zero();
+  // A cluster receiver whose faces all turn away from the source gets nothing, but its vector
+  // sum would still add Ẽ pointing away from its faces: pushed down, that cancels the light its
+  // faces receive through other links (a floor cluster linked to a panel cluster floating above
+  // it, facing up, took 0.56 off the form-factor sum of every panel face that the ceiling links
+  // give it at lower levels). Planar receivers are checked exactly below.
+  if (!receiver_planar && receiver_turns_away(h, source, receiver)) return link;
 
   if (is_planar(h.kind[source])) {
     // Exact: mean over the receiver of the vector form factor of the (clipped) source polygon.
@@ -59,10 +68,16 @@ Link make_link(const ElementHierarchy& h, uint32_t source, uint32_t receiver, fl
     if (count < 3) return link;  // zero vector: nothing of the source is in front of the receiver
     const Vec3d sn = h.face_normal[h.node[source]].cast<double>();
     const Vec3d s0 = polygon[0];
+    // A point in the source's own plane sees none of it, but rounding of the float corners can
+    // put it a hair in front, where the form factor of a polygon through the point is garbage
+    // (a twin sheet coincident with its original got +35%): within a few float ulps of the
+    // coordinates' magnitude counts as in the plane.
+    const double in_plane = 8.0 * double(std::numeric_limits<float>::epsilon()) *
+                            std::max({s0.cwiseAbs().maxCoeff(), points[0].cwiseAbs().maxCoeff(), 1e-30});
     Vec3d sum = Vec3d::Zero();
     for (int i = 0; i < point_count; ++i) {
       // A one-sided source lights only the points in front of it.
-      if (sn.dot(points[i] - s0) <= 0) continue;
+      if (sn.dot(points[i] - s0) <= in_plane) continue;
       sum += polygon_vector_form_factor(points[i], poly, count);
     }
     Vec3d mean = sum / double(point_count);

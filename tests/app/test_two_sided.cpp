@@ -168,14 +168,12 @@ TEST(TwoSided, TwinBehindNeverShadowsItsOriginalButThePairStillBlocks) {
   EXPECT_EQ(checked, 200);
 }
 
-// DISABLED: the solver fails it, not the twins. Measured at error 1e-4 with the greedy tree: the
-// panel's two sides come out at 0.796 W/m² each instead of 1.117 (-29%) and the walls 3-4% low,
-// while the same cube without the panel is within 0.2%. The deficit does not depend on the twin
-// gap: -30% exactly coplanar, -29% at the default 4 eps, -29% and -29% with the twin sheet 0.02
-// and 0.1 behind (then simply two one-sided quads back to back, whose fronts should still get
-// about 1.08). So fcr under-delivers to a surface floating inside an enclosure (open, for the
-// solver's owner). The fcr-vs-path-tracer test below, a lit two-sided panel, passes within 1.1%.
-TEST(TwoSided, DISABLED_FurnaceGivesEveryTwoSidedSideEmissionOverOneMinusReflectance) {
+// Was DISABLED: the panel's sides came out -29% and the walls 3-4% low, whatever the twin gap. The
+// cause was the solver's: a point link from the floor cluster into the whole panel cluster (flat,
+// facing away from the floor) added an Ẽ that cancelled, at the panel's triangles, what the
+// ceiling's links brought them (make_link now gives such a link nothing; regression test at the
+// radiosity level in tests/radiosity/test_fcr_floating_panel.cpp). Now within 0.14%.
+TEST(TwoSided, FurnaceGivesEveryTwoSidedSideEmissionOverOneMinusReflectance) {
   // A closed unit cube (one-sided walls facing in) with a two-sided panel across its middle, all
   // of reflectance ρ and emission Eᵉ: in a closed furnace every side of every surface has
   // B = Eᵉ/(1 − ρ), and that holds for a panel side only if the side receives from the whole
