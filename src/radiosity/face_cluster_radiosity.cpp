@@ -236,7 +236,9 @@ class FcrSolver {
   std::vector<Link> previous_;  // links_ + dormant_ of the last round, while refining
   std::vector<uint32_t> receiver_starts_;  // CSR over links_ grouped by receiver
   std::vector<ChannelVectors> gathered_, total_, power_;
-  std::vector<Rgb> scalar_power_;  // S = Σ B_f A_f per element (W): what an isotropic cluster radiates
+  // S = Σ B_f A_f per element (W): what an isotropic cluster radiates. Kept only for the isotropic
+  // transfer (the vector transfer never reads it).
+  std::vector<Rgb> scalar_power_;
   // Non-planar receivers: Σ over the links arriving at the element of |Ẽ_link| (luminance), and
   // that pushed down the hierarchy like Ẽ. Against |Ẽ| it measures the irradiance the vector sum
   // cancels (cancellation_loss).
@@ -341,7 +343,7 @@ void FcrSolver::pull(double& reflected_power) {
       for (uint32_t k = 0; k < h_.child_count[e]; ++k) {
         const uint32_t c = h_.first_child[e] + k;
         for (int ch = 0; ch < 3; ++ch) p[ch] += power_[c][ch];
-        scalar += scalar_power_[c];
+        if (isotropic_) scalar += scalar_power_[c];
         weighted += estimate_[c] * h_.moments[c].area_m2;
       }
       power_[e] = p;
@@ -355,15 +357,19 @@ void FcrSolver::pull(double& reflected_power) {
       for (int ch = 0; ch < 3; ++ch) {
         const float reflected = m.reflectance_area[ch] * std::max(0.0f, n.dot(irradiance[ch]));
         power_[e][ch] = m.emitted_power_vector[ch] + reflected * n;
-        scalar_power_[e][ch] = m.emitted_power_w[ch] + reflected;
+        if (isotropic_) scalar_power_[e][ch] = m.emitted_power_w[ch] + reflected;
         reflected_power += kLuminance[ch] * reflected;
       }
     } else {
       for (int ch = 0; ch < 3; ++ch) {
         power_[e][ch] = m.emitted_power_vector[ch] + m.reflectance_moment[ch] * irradiance[ch];
+        if (!isotropic_) {
+          reflected_power += kLuminance[ch] * m.reflectance_vector_area[ch].dot(irradiance[ch]);
+          continue;
+        }
         const float reflected = frontier_reflected_power(m, ch, irradiance[ch]);
         scalar_power_[e][ch] = m.emitted_power_w[ch] + reflected;
-        reflected_power += kLuminance[ch] * (isotropic_ ? reflected : m.reflectance_vector_area[ch].dot(irradiance[ch]));
+        reflected_power += kLuminance[ch] * reflected;
       }
     }
     estimate_[e] = frontier_estimate(e, irradiance);
@@ -392,24 +398,14 @@ size_t FcrSolver::solve(double& reflected_power) {
           const Link& link = links_[i];
           const uint32_t s = link.source;
           const Vec3f normal = is_planar(h_.kind[s]) ? h_.face_normal[h_.node[s]] : Vec3f::Zero();
-          if (isotropic_ && link.kind == LinkKind::kPoint) {
-            for (int c = 0; c < 3; ++c) {
-              const Vec3f e = -(link.gain * 0.25f * scalar_power_[s][c]) * link.vector;
-              sum[c] += e;
-              if (!planar) arriving += kLuminance[c] * e.norm();
-            }
-            continue;
-          }
-          if (planar) {
-            gather_link(link, power_[s], h_.moments[s].area_m2, normal, sum);
-            continue;
-          }
           ChannelVectors one = zero_channel_vectors();
-          gather_link(link, power_[s], h_.moments[s].area_m2, normal, one);
-          for (int c = 0; c < 3; ++c) {
-            sum[c] += one[c];
-            arriving += kLuminance[c] * one[c].norm();
-          }
+          if (isotropic_ && link.kind == LinkKind::kPoint)
+            gather_isotropic_link(link, scalar_power_[s], one);
+          else
+            gather_link(link, power_[s], h_.moments[s].area_m2, normal, one);
+          for (int c = 0; c < 3; ++c) sum[c] += one[c];
+          if (!planar)
+            for (int c = 0; c < 3; ++c) arriving += kLuminance[c] * one[c].norm();
         }
         gathered_[r] = sum;
         arriving_[r] = arriving;

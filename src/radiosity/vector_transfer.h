@@ -13,8 +13,6 @@ Link make_link(const ElementHierarchy& h, uint32_t source, uint32_t receiver, fl
 // True when the link can carry no light at all.
 inline bool is_null_link(const Link& link) { return link.vector.isZero() || (link.kind == LinkKind::kPoint && link.gain <= 0); }
 
-// Ẽ_r += transfer(P⃗_s), per channel. P⃗_s is the source's power vector, A_s and n_s its area
-// and (planar) normal.
 // π × the radiant intensity of a cluster toward the unit direction ω, per channel: the vector
 // model's max(0, P⃗·ω), P⃗ = Σ B_f A_f n_f. Exact for a flat cluster; it radiates only |P⃗| of the
 // cluster's Σ B_f A_f in total, which is why the oracle never links folded clusters. (An
@@ -23,7 +21,10 @@ inline bool is_null_link(const Link& link) { return link.vector.isZero() || (lin
 // box's means measurably: not used.) Solver and final gather both call this.
 inline float cluster_intensity_pi(const Vec3f& power, const Vec3f& omega) { return std::max(0.0f, power.dot(omega)); }
 
-inline void gather_link(const Link& link, const ChannelVectors& source_power, float source_area_m2, const Vec3f& source_normal, ChannelVectors& irradiance) {
+// Ẽ_r += transfer(P⃗_s), per channel. P⃗_s is the source's power vector, A_s and n_s its area
+// and (planar) normal.
+inline void gather_link(const Link& link, const ChannelVectors& source_power, float source_area_m2,
+                        const Vec3f& source_normal, ChannelVectors& irradiance) {
   if (link.kind == LinkKind::kPolygon) {
     const float inv_area = source_area_m2 > 0 ? 1.0f / source_area_m2 : 0.0f;
     for (int c = 0; c < 3; ++c) {
@@ -36,6 +37,12 @@ inline void gather_link(const Link& link, const ChannelVectors& source_power, fl
       irradiance[c] -= (link.gain * toward) * link.vector;
     }
   }
+}
+
+// The same for a point link from an isotropic (volume) cluster (ClusterTransfer::kIsotropic):
+// π × intensity S/4 in every direction, S = Σ B_f A_f the cluster's power per channel.
+inline void gather_isotropic_link(const Link& link, const Rgb& source_scalar_power, ChannelVectors& irradiance) {
+  for (int c = 0; c < 3; ++c) irradiance[c] -= (link.gain * 0.25f * source_scalar_power[c]) * link.vector;
 }
 
 // The interior quadrature points of a triangle (barycentrics (2/3, 1/6, 1/6) and permutations):
