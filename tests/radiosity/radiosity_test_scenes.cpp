@@ -1,9 +1,11 @@
 #include "radiosity_test_scenes.h"
 
+#include <gtest/gtest.h>
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 
 #include "render/path_tracer.h"
@@ -196,6 +198,33 @@ PathTracedMeans object_mean_radiance_path_traced(const Scene& scene, const RaySc
     result.standard_error.push_back((variance / N).sqrt().cast<float>());
   }
   return result;
+}
+
+PathTracedMeans cornell_reference(const Scene& scene, const RayScene& rays) {
+  return object_mean_radiance_path_traced(scene, rays, 200000, 7);
+}
+
+double mean_relative_error(const PathTracedMeans& reference, const std::vector<Rgb>& got) {
+  double sum = 0;
+  int count = 0;
+  for (size_t o = 0; o < got.size(); ++o)
+    for (int c = 0; c < 3; ++c, ++count) sum += std::abs(got[o][c] / reference.mean[o][c] - 1.0);
+  return count > 0 ? sum / count : 0.0;
+}
+
+void expect_surface_means_near(const Scene& scene, const PathTracedMeans& reference, const std::vector<Rgb>& got,
+                               double tolerance, const char* method) {
+  ASSERT_EQ(got.size(), scene.objects.size());
+  for (size_t o = 0; o < scene.objects.size(); ++o) {
+    for (int c = 0; c < 3; ++c) {
+      const double ref = reference.mean[o][c], se = reference.standard_error[o][c], value = got[o][c];
+      std::printf("%-12s ch%d  path traced %9.4f ± %.4f  %s %9.4f  (%+.2f%%)\n", scene.objects[o].name.c_str(), c, ref,
+                  se, method, value, 100.0 * (value / ref - 1.0));
+      ASSERT_GT(ref, 0.0);
+      EXPECT_LT(se, 0.005 * ref) << scene.objects[o].name << " channel " << c << ": reference too noisy";
+      EXPECT_NEAR(value, ref, tolerance * ref) << scene.objects[o].name << " channel " << c;
+    }
+  }
 }
 
 }  // namespace facerad::test

@@ -63,4 +63,17 @@ struct PathTracedMeans {
 PathTracedMeans object_mean_radiance_path_traced(const Scene& scene, const RayScene& rays, size_t points_per_object,
                                                  uint64_t seed = 1);
 
+// The Cornell box's reference for the per-surface tests of every method: 200 000 points per surface
+// (a few seconds), seed 7, so each mean's standard error is ≤ 0.35% (the ceiling's, measured).
+PathTracedMeans cornell_reference(const Scene& scene, const RayScene& rays);
+
+// Mean |got/reference − 1| over every surface and channel.
+double mean_relative_error(const PathTracedMeans& reference, const std::vector<Rgb>& got);
+
+// Prints every surface × channel of `got` (labelled `method`) beside the reference and expects the
+// reference's standard error under 0.5% of its mean (so its 2σ is ≤ 1%, well inside any tolerance
+// the tests use) and `got` within tolerance × the reference.
+void expect_surface_means_near(const Scene& scene, const PathTracedMeans& reference, const std::vector<Rgb>& got,
+                               double tolerance, const char* method);
+
 }  // namespace facerad::test

@@ -28,20 +28,9 @@ TEST(ProgressiveCornell, SurfaceMeansMatchThePathTracer) {
   RadiositySolution solution = solve_progressive_radiosity(scene, rays, options);
   std::vector<Rgb> radiosity_mean = object_mean_radiance(scene, solution);
 
-  // 200 000 points per surface (a few seconds). The test asserts that every compared mean's
-  // standard error is under 0.5%, so the reference's own 3σ error is ≤ 1.5%, half the 3% budget.
-  PathTracedMeans reference = object_mean_radiance_path_traced(scene, rays, 200000, 7);
-
-  for (size_t o = 0; o < scene.objects.size(); ++o) {
-    for (int c = 0; c < 3; ++c) {
-      double ref = reference.mean[o][c], se = reference.standard_error[o][c], got = radiosity_mean[o][c];
-      std::printf("%-12s ch%d  path traced %9.4f ± %.4f  progressive %9.4f  (%+.2f%%)\n",
-                  scene.objects[o].name.c_str(), c, ref, se, got, 100.0 * (got / ref - 1.0));
-      ASSERT_GT(ref, 0.0);
-      EXPECT_LT(se, 0.005 * ref) << scene.objects[o].name << " channel " << c << ": reference too noisy";
-      EXPECT_NEAR(got, ref, 0.03 * ref) << scene.objects[o].name << " channel " << c;
-    }
-  }
+  // cornell_reference: 200 000 points per surface, standard error ≤ 0.35%, so the reference's own
+  // 3σ is about a third of the 3% budget.
+  expect_surface_means_near(scene, cornell_reference(scene, rays), radiosity_mean, 0.03, "progressive");
 }
 
 }  // namespace

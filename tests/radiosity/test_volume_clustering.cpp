@@ -79,26 +79,16 @@ TEST(VolumeClustering, CornellSurfaceMeansMatchThePathTracer) {
   Scene scene = cornell_box();
   RayScene rays(scene.mesh);
   const ClusterTree tree = build_volume_cluster_tree(scene.mesh);
-  // 200 000 points per surface: standard error ≤ 0.35% (as in the fcr Cornell test).
-  const PathTracedMeans reference = object_mean_radiance_path_traced(scene, rays, 200000, 7);
   FcrOptions options;
   options.error = 2.5e-4;
   options.cluster_transfer = ClusterTransfer::kIsotropic;
   const RadiositySolution solution = solve_face_cluster_radiosity(scene, tree, rays, options);
   const std::vector<Rgb> got = object_mean_radiance(scene, solution);
-  for (size_t o = 0; o < scene.objects.size(); ++o)
-    for (int c = 0; c < 3; ++c) {
-      const double ref = reference.mean[o][c], se = reference.standard_error[o][c], value = got[o][c];
-      ASSERT_GT(ref, 0.0);
-      EXPECT_LT(se, 0.005 * ref) << scene.objects[o].name << ": reference too noisy";
-      std::printf("%-12s ch%d  path traced %9.4f ± %.4f  volume %9.4f  (%+.2f%%)\n", scene.objects[o].name.c_str(), c,
-                  ref, se, value, 100.0 * (value / ref - 1.0));
-      // Measured worst −4.1% (ceiling; fcr −2.7% at a finer ε): the isotropic transfer ignores
-      // the orientation of the faces in a cluster, so a volume cluster of the ceiling and a wall
-      // radiates as much toward the floor as away from it. The issue asks no bound for the
-      // baseline; 5% keeps it honest (the vector transfer on these clusters gave −7.1%).
-      EXPECT_NEAR(value, ref, 0.05 * ref) << scene.objects[o].name << " channel " << c;
-    }
+  // Measured worst −4.1% (ceiling; fcr −2.7% at a finer ε): the isotropic transfer ignores the
+  // orientation of the faces in a cluster, so a volume cluster of the ceiling and a wall radiates
+  // as much toward the floor as away from it. The issue asks no bound for the baseline; 5% keeps
+  // it honest (the vector transfer on these clusters gave −7.1%).
+  expect_surface_means_near(scene, cornell_reference(scene, rays), got, 0.05, "volume");
   std::printf("volume Cornell: %zu links, %zu elements, %zu rays\n", solution.stats.links, solution.stats.elements,
               solution.stats.rays);
 }
