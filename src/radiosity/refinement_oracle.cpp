@@ -15,6 +15,32 @@ float spread_of(const ElementHierarchy& h, uint32_t s, uint32_t r, float distanc
   return ratio >= 1.0f ? 0.5f * kPi : std::asin(ratio);
 }
 
+// Every face of e faces every direction within `spread` of w.
+bool faces_all(const ElementHierarchy& h, uint32_t e, const Vec3f& w, float spread) {
+  const float beta = std::acos(std::clamp(h.cone[e].axis.dot(w), -1.0f, 1.0f));
+  return beta + cone_half_angle(h.cone[e]) + spread <= 0.5f * kPi;
+}
+
+// The link's centroid direction ω (source → receiver), squared distance, and the spread δ of the
+// directions between its points; valid = false when the centroids coincide.
+struct LinkGeometry {
+  Vec3f omega = Vec3f::Zero();
+  float distance_squared = 0, spread = 0;
+  bool valid = false;
+};
+
+LinkGeometry link_geometry(const ElementHierarchy& h, uint32_t s, uint32_t r) {
+  LinkGeometry g;
+  const Vec3f d = h.centroid[r] - h.centroid[s];
+  g.distance_squared = d.squaredNorm();
+  if (!(g.distance_squared > 0)) return g;
+  const float distance = std::sqrt(g.distance_squared);
+  g.omega = d / distance;
+  g.spread = spread_of(h, s, r, distance);
+  g.valid = true;
+  return g;
+}
+
 }  // namespace
 
 float projected_area_bound(const ElementHierarchy& h, uint32_t e, const Vec3f& omega, float spread) {
@@ -25,51 +51,29 @@ float projected_area_bound(const ElementHierarchy& h, uint32_t e, const Vec3f& o
   return h.moments[e].area_m2 * std::cos(angle);
 }
 
-namespace {
-
-// Every face of e faces every direction within `spread` of w.
-bool faces_all(const ElementHierarchy& h, uint32_t e, const Vec3f& w, float spread) {
-  const float beta = std::acos(std::clamp(h.cone[e].axis.dot(w), -1.0f, 1.0f));
-  return beta + cone_half_angle(h.cone[e]) + spread <= 0.5f * kPi;
-}
-
-}  // namespace
-
 bool link_is_vector_exact(const ElementHierarchy& h, uint32_t s, uint32_t r) {
-  const Vec3f d = h.centroid[r] - h.centroid[s];
-  const float distance = d.norm();
-  if (!(distance > 0)) return false;
-  const Vec3f omega = d / distance;
-  const float spread = spread_of(h, s, r, distance);
-  return faces_all(h, s, omega, spread) && faces_all(h, r, -omega, spread);
+  const LinkGeometry g = link_geometry(h, s, r);
+  return g.valid && faces_all(h, s, g.omega, g.spread) && faces_all(h, r, -g.omega, g.spread);
 }
 
 bool receiver_faces_source(const ElementHierarchy& h, uint32_t s, uint32_t r) {
-  const Vec3f d = h.centroid[r] - h.centroid[s];
-  const float distance = d.norm();
-  if (!(distance > 0)) return false;
-  return faces_all(h, r, -d / distance, spread_of(h, s, r, distance));
+  const LinkGeometry g = link_geometry(h, s, r);
+  return g.valid && faces_all(h, r, -g.omega, g.spread);
 }
 
 bool receiver_turns_away(const ElementHierarchy& h, uint32_t s, uint32_t r) {
-  const Vec3f d = h.centroid[r] - h.centroid[s];
-  const float distance = d.norm();
-  if (!(distance > 0)) return false;
-  return projected_area_bound(h, r, -d / distance, spread_of(h, s, r, distance)) <= 0.0f;
+  const LinkGeometry g = link_geometry(h, s, r);
+  return g.valid && projected_area_bound(h, r, -g.omega, g.spread) <= 0.0f;
 }
 
 float link_power_bound(const ElementHierarchy& h, uint32_t source, uint32_t receiver, float source_radiosity,
                        float receiver_reflectance) {
-  const Vec3f d = h.centroid[receiver] - h.centroid[source];
-  const float d2 = d.squaredNorm();
-  if (!(d2 > 0)) return std::numeric_limits<float>::infinity();
-  const float distance = std::sqrt(d2);
-  const Vec3f omega = d / distance;
-  const float spread = spread_of(h, source, receiver, distance);
-  const float a_source = projected_area_bound(h, source, omega, spread);
-  const float a_receiver = projected_area_bound(h, receiver, -omega, spread);
+  const LinkGeometry g = link_geometry(h, source, receiver);
+  if (!g.valid) return std::numeric_limits<float>::infinity();
+  const float a_source = projected_area_bound(h, source, g.omega, g.spread);
+  const float a_receiver = projected_area_bound(h, receiver, -g.omega, g.spread);
   return receiver_reflectance * source_radiosity * a_source * a_receiver /
-         (kPi * d2 + h.moments[source].area_m2);
+         (kPi * g.distance_squared + h.moments[source].area_m2);
 }
 
 SplitChoice choose_split(const ElementHierarchy& h, uint32_t source, uint32_t receiver) {
