@@ -30,7 +30,7 @@ Interval3 exact_extents(const ClusterTree& tree, const TriangleMesh& mesh, uint3
 
 // Stores the interval as center + half extents, padded so that float round-off in
 // Obb::contains (p − center, then a 3x3 product) cannot push an enclosed vertex outside.
-void store_obb(Obb& obb, const Mat3d& axes, const Interval3& box) {
+void store_obb(ClusterBox& obb, const Mat3d& axes, const Interval3& box) {
   Vec3d mid = 0.5 * (box.lower + box.upper);
   Vec3d half = 0.5 * (box.upper - box.lower);
   Vec3d center = axes * mid;
@@ -42,8 +42,8 @@ void store_obb(Obb& obb, const Mat3d& axes, const Interval3& box) {
   for (int k = 0; k < 3; ++k) obb.half_extent[k] = float(half[k] + pad);
 }
 
-void obb_corners(const Obb& obb, Vec3d corners[8]) {
-  Mat3d axes = obb.axes.cast<double>();
+void obb_corners(const ClusterBox& obb, Vec3d corners[8]) {
+  Mat3d axes = obb.axes().cast<double>();
   Vec3d c = obb.center.cast<double>(), h = obb.half_extent.cast<double>();
   for (int i = 0; i < 8; ++i) {
     Vec3d sign((i & 1) ? 1 : -1, (i & 2) ? 1 : -1, (i & 4) ? 1 : -1);
@@ -59,46 +59,26 @@ void aabb_corners(const Aabb& box, Vec3d corners[8]) {
 
 }  // namespace
 
-void compute_cluster_boxes(ClusterTree& tree, const TriangleMesh& mesh, const ClusterOptions& options) {
-  const size_t nodes = tree.node_count();
-  tree.aabb.assign(nodes, Aabb());
-  for (uint32_t t = 0; t < tree.face_count; ++t)
-    for (int c = 0; c < 3; ++c) tree.aabb[t].extend(mesh.corner(t, c));
-  for (size_t i = tree.face_count; i < nodes; ++i) {
-    tree.aabb[i] = tree.aabb[tree.children[i][0]];
-    tree.aabb[i].extend(tree.aabb[tree.children[i][1]]);
-  }
+void set_exact_box(ClusterBox& box, const ClusterTree& tree, const TriangleMesh& mesh, uint32_t node) {
+  Mat3d axes = box.axes().cast<double>();
+  store_obb(box, axes, exact_extents(tree, mesh, node, axes.transpose()));
+}
 
-  const uint32_t exact_limit = std::max<uint32_t>(1, options.exact_box_faces);
-  tbb::parallel_for(tbb::blocked_range<size_t>(0, nodes, 256), [&](const tbb::blocked_range<size_t>& r) {
-    for (size_t i = r.begin(); i != r.end(); ++i) {
-      if (tree.face_total[i] > exact_limit) continue;
-      Mat3d axes = tree.obb[i].axes.cast<double>();
-      store_obb(tree.obb[i], axes, exact_extents(tree, mesh, uint32_t(i), axes.transpose()));
-    }
-  });
-  // Merged nodes, children first (ids increase with formation).
-  for (size_t i = tree.face_count; i < nodes; ++i) {
-    if (tree.face_total[i] <= exact_limit) continue;
-    Mat3d axes = tree.obb[i].axes.cast<double>();
-    Mat3d axes_t = axes.transpose();
-    Interval3 box;
-    for (uint32_t child : tree.children[i]) {
-      Vec3d corners[8];
-      Interval3 from_obb, from_aabb;
-      obb_corners(tree.obb[child], corners);
-      for (const Vec3d& p : corners) from_obb.extend(axes_t * p);
-      aabb_corners(tree.aabb[child], corners);
-      for (const Vec3d& p : corners) from_aabb.extend(axes_t * p);
-      box.extend(from_obb.lower.cwiseMax(from_aabb.lower));
-      box.extend(from_obb.upper.cwiseMin(from_aabb.upper));
-    }
-    store_obb(tree.obb[i], axes, box);
+void set_merged_box(ClusterBox& box, const ClusterTree& tree, uint32_t node) {
+  Mat3d axes = box.axes().cast<double>();
+  Mat3d axes_t = axes.transpose();
+  Interval3 merged;
+  for (uint32_t child : tree.children[node]) {
+    Vec3d corners[8];
+    Interval3 from_obb, from_aabb;
+    obb_corners(tree.obb[child], corners);
+    for (const Vec3d& p : corners) from_obb.extend(axes_t * p);
+    aabb_corners(tree.aabb[child], corners);
+    for (const Vec3d& p : corners) from_aabb.extend(axes_t * p);
+    merged.extend(from_obb.lower.cwiseMax(from_aabb.lower));
+    merged.extend(from_obb.upper.cwiseMin(from_aabb.upper));
   }
-  // A cluster without area has no fit plane of its own: put its plane through its box centre
-  // (the normal is its mean normal or +z, see plane_fit.h).
-  for (size_t i = 0; i < nodes; ++i)
-    if (!(tree.area[i] > 0.0f)) tree.plane_d[i] = -tree.plane_normal[i].dot(tree.aabb[i].center());
+  store_obb(box, axes, merged);
 }
 
 BoxTightness measure_box_tightness(const ClusterTree& tree, const TriangleMesh& mesh, const ClusterOptions& options,
@@ -115,7 +95,7 @@ BoxTightness measure_box_tightness(const ClusterTree& tree, const TriangleMesh& 
   std::vector<double> volume_ratio(merged.size()), extent_ratio(merged.size());
   tbb::parallel_for(size_t(0), merged.size(), [&](size_t j) {
     uint32_t node = merged[j];
-    Mat3d axes = tree.obb[node].axes.cast<double>();
+    Mat3d axes = tree.obb[node].axes().cast<double>();
     Interval3 exact = exact_extents(tree, mesh, node, axes.transpose());
     Vec3d exact_half = 0.5 * (exact.upper - exact.lower);
     Vec3d stored_half = tree.obb[node].half_extent.cast<double>();

@@ -2,14 +2,13 @@
 // unbalanced tree:
 // - AABB: exact at every node (a leaf's triangle, then the union of the children's boxes, which
 //   loses nothing).
-// - OBB, in the node's PCA frame (obb[i].axes, set during contraction): for nodes with at most
+// - OBB, in the node's PCA frame (obb[i].axes(), set by the node geometry pass): for nodes with at most
 //   ClusterOptions::exact_box_faces faces, the exact extents of their vertices along the axes;
 //   above that, a conservative merge: each child's extent along the parent's axes is taken as the
 //   tighter of the projections of its OBB's and its AABB's 8 corners (both enclose the child),
 //   and the parent's extent is the union over the two children. Every box encloses every vertex
 //   of its faces; half extents are padded by a few float ulps of the box's magnitude so that the
 //   float test Obb::contains holds without a tolerance.
-// Requires first_face / face_total / face_order (assign_face_ranges).
 #pragma once
 #include "cluster/cluster_options.h"
 #include "cluster/cluster_tree.h"
@@ -17,7 +16,14 @@
 
 namespace facerad {
 
-void compute_cluster_boxes(ClusterTree& tree, const TriangleMesh& mesh, const ClusterOptions& options);
+// The node geometry pass (node_geometry.h) calls these once per node, children before parents.
+
+// The exact extents of the node's vertices along box.axes() (the rotation must be set); needs
+// first_face / face_total / face_order.
+void set_exact_box(ClusterBox& box, const ClusterTree& tree, const TriangleMesh& mesh, uint32_t node);
+// The conservative merge of the children's OBBs and AABBs along box.axes() (the children's boxes
+// must be final).
+void set_merged_box(ClusterBox& box, const ClusterTree& tree, uint32_t node);
 
 // How tight the conservative boxes are: for the merged (non-exact) nodes, the exact extents of
 // their vertices in the same frame, against the stored box. Costs O(Σ faces of those nodes);

@@ -2,11 +2,11 @@
 
 #include <tbb/parallel_for.h>
 
-#include "cluster/cluster_boxes.h"
 #include "cluster/cluster_cost.h"
 #include "cluster/cluster_heap.h"
 #include "cluster/dual_graph.h"
 #include "cluster/huge_pages.h"
+#include "cluster/node_geometry.h"
 #include "scene/timer.h"
 
 #include <cassert>
@@ -64,7 +64,6 @@ struct ClusterState {
   // computed value: the fit part of merge_cost_lower_bound.
   std::vector<float> fit_floor;
   std::vector<LiveEdge> edges;
-  std::vector<Eigen::Quaternionf> frames;  // per internal node (node − face_count)
 };
 
 inline int side_of(const LiveEdge& e, uint32_t slot) { return e.end[0] == slot ? 0 : 1; }
@@ -77,75 +76,21 @@ inline void prefetch_sums(const SlotSums& s) {
   prefetch(p + 128);
 }
 
-void store_node(ClusterTree& tree, uint32_t node, const ClusterQuadric& q, const PlaneFit& fit, double perimeter,
-                const ModelFrame& frame) {
-  const double s = frame.scale;
-  tree.area[node] = float(q.area * s * s);
-  tree.perimeter[node] = float(perimeter * s);
-  tree.plane_normal[node] = fit.normal.cast<float>();
-  // Model plane n·((x − c)/s) + d_m = 0  <=>  n·x + (s·d_m − n·c) = 0.
-  tree.plane_d[node] = float(s * fit.d - fit.normal.dot(frame.center));
-  tree.fit_error[node] = float(fit_error(q, fit) * s * s);
-  Vec3d an = q.area_normal();
-  double len = an.norm();
-  tree.mean_normal[node] = len > 0.0 ? Vec3f((an / len).cast<float>()) : Vec3f::Zero();
-}
-
-// The PCA frame, as a unit quaternion (16 bytes instead of the Obb's 60) until the
-// contraction's working memory is gone and the boxes are allocated.
-Eigen::Quaternionf frame_quaternion(const PlaneFit& fit) { return Eigen::Quaternionf(fit.frame.cast<float>()).normalized(); }
-
-// A leaf's plane is its triangle's own plane (exact, not a fit); the PCA frame still orders its
-// in-plane axes. Deterministic in the triangle, so the boxes recompute it instead of storing it.
-// Without the frame (the tree's per-node values only) no eigen-solve is needed at all.
-PlaneFit leaf_fit(const ClusterQuadric& q, const Vec3d& p0, const Vec3d& p1, const Vec3d& p2, bool with_frame) {
-  Vec3d cross = (p1 - p0).cross(p2 - p0);
-  double len = cross.norm();
-  if (!(len > 0.0)) return fit_plane(q, with_frame);
-  PlaneFit fit;
-  Vec3d normal = cross / len;
-  if (with_frame) {
-    fit = fit_plane(q, true);
-    Vec3d major = fit.frame.col(0) - fit.frame.col(0).dot(normal) * normal;
-    if (major.norm() > 1e-9) {
-      major.normalize();
-    } else {
-      major = (p1 - p0).normalized();
-    }
-    fit.frame.col(0) = major;
-    fit.frame.col(1) = normal.cross(major);
-    fit.frame.col(2) = normal;
-  }
-  fit.normal = normal;
-  fit.d = -normal.dot((p0 + p1 + p2) / 3.0);
-  fit.min_eigenvalue = 0.0;
-  return fit;
-}
-
-void resize_nodes(ClusterTree& tree, size_t nodes) {
-  tree.parent.resize(nodes, kInvalidIndex);
-  tree.children.resize(nodes, {kInvalidIndex, kInvalidIndex});
-  tree.step.resize(nodes, kInvalidIndex);
-  tree.cost.resize(nodes, 0.0f);
-  tree.area.resize(nodes);
-  tree.perimeter.resize(nodes);
-  tree.plane_normal.resize(nodes);
-  tree.plane_d.resize(nodes);
-  tree.mean_normal.resize(nodes);
-  tree.fit_error.resize(nodes);
-}
-
+// What the contraction itself records per node: the links, the cost, and the perimeter (which
+// needs the contracted edge's shared length, known only here). Everything else a node holds is a
+// function of its faces and is computed afterwards, in parallel (node_geometry.h).
 void allocate_nodes(ClusterTree& tree, size_t nodes) {
   assign_on_huge_pages(tree.parent, nodes, kInvalidIndex);
   assign_on_huge_pages(tree.children, nodes, {kInvalidIndex, kInvalidIndex});
-  assign_on_huge_pages(tree.step, nodes, kInvalidIndex);
   assign_on_huge_pages(tree.cost, nodes, 0.0f);
-  assign_on_huge_pages(tree.area, nodes, 0.0f);
   assign_on_huge_pages(tree.perimeter, nodes, 0.0f);
-  assign_on_huge_pages(tree.plane_normal, nodes, Vec3f(Vec3f::Zero()));
-  assign_on_huge_pages(tree.plane_d, nodes, 0.0f);
-  assign_on_huge_pages(tree.mean_normal, nodes, Vec3f(Vec3f::Zero()));
-  assign_on_huge_pages(tree.fit_error, nodes, 0.0f);
+}
+
+void resize_nodes(ClusterTree& tree, size_t nodes) {
+  tree.parent.resize(nodes);
+  tree.children.resize(nodes);
+  tree.cost.resize(nodes);
+  tree.perimeter.resize(nodes);
 }
 
 // Heap keys are floats; NaN never enters (it marks dead edges), −0 becomes +0 (same order as the
@@ -254,12 +199,11 @@ void run_contraction(ClusterTree& tree, ClusterState& st, const ClusterOptions& 
   tree.parent[node_a] = node;
   tree.parent[node_b] = node;
   tree.children[node] = {node_a, node_b};
-  tree.step[node] = step;
   tree.cost[node] = float(edge_cost);
-  const PlaneFit merged_fit = fit_plane(a.quadric, true);
-  store_node(tree, node, a.quadric, merged_fit, a.perimeter, frame);
-  st.frames[step] = frame_quaternion(merged_fit);
-  st.fit_floor[sa] = float_below(merged_fit.min_eigenvalue);
+  tree.perimeter[node] = float(a.perimeter * frame.scale);
+  // λ_min of the merged cluster for the lower bounds; the plane, normal and frame of the node
+  // wait for the parallel pass after contraction (node_geometry.h), off this sequential loop.
+  st.fit_floor[sa] = float_below(fit_plane(a.quadric, false).min_eigenvalue);
 
   // New costs for every edge around the merged cluster: computed now, or (defer) only bounded
   // from below, the real cost waiting until the bound surfaces in the heap.
@@ -330,7 +274,6 @@ ClusterTree contract_dual_graph(const TriangleMesh& mesh, const MeshTopology& to
       }
     });
     std::vector<float>().swap(graph.length);
-    assign_on_huge_pages(st.frames, max_nodes - n);
     assign_on_huge_pages(st.sums, n);
     assign_on_huge_pages(st.fit_floor, n, 0.0f);  // a triangle is planar: λ_min = 0
     assign_on_huge_pages(st.links, n, SlotLinks{kInvalidIndex, kInvalidIndex, kInvalidIndex, kInvalidIndex});
@@ -351,7 +294,7 @@ ClusterTree contract_dual_graph(const TriangleMesh& mesh, const MeshTopology& to
         st.sums[t].quadric = ClusterQuadric::triangle(p0, p1, p2);
         st.sums[t].perimeter = graph.face_perimeter[t];
         st.links[t].node = t;
-        store_node(tree, t, st.sums[t].quadric, leaf_fit(st.sums[t].quadric, p0, p1, p2, false), st.sums[t].perimeter, frame);
+        tree.perimeter[t] = float(st.sums[t].perimeter * frame.scale);
       }
     });
   }
@@ -464,21 +407,7 @@ ClusterTree contract_dual_graph(const TriangleMesh& mesh, const MeshTopology& to
   stats.clustering_cpu_seconds = process_cpu_seconds() - cpu_start;
 
   resize_nodes(tree, size_t(n) + stats.contractions);
-  // Free the contraction's working memory before the boxes take theirs.
-  std::vector<Eigen::Quaternionf> frames = std::move(st.frames);
-  st = ClusterState();
-  assign_on_huge_pages(tree.obb, tree.node_count());
-  tbb::parallel_for(tbb::blocked_range<uint32_t>(0, uint32_t(tree.node_count())), [&](const tbb::blocked_range<uint32_t>& r) {
-    for (uint32_t i = r.begin(); i != r.end(); ++i) {
-      if (i >= n) {
-        tree.obb[i].axes = frames[i - n].toRotationMatrix();
-        continue;
-      }
-      Vec3d p0 = frame.to_model(mesh.corner(i, 0)), p1 = frame.to_model(mesh.corner(i, 1)),
-            p2 = frame.to_model(mesh.corner(i, 2));
-      tree.obb[i].axes = frame_quaternion(leaf_fit(ClusterQuadric::triangle(p0, p1, p2), p0, p1, p2, true)).toRotationMatrix();
-    }
-  });
+  st = ClusterState();  // the working memory goes before the node geometry takes its own
   for (uint32_t i = 0; i < tree.node_count(); ++i)
     if (tree.parent[i] == kInvalidIndex) tree.roots.push_back(i);
   stats.roots = tree.roots.size();
@@ -516,7 +445,7 @@ ClusterTree build_cluster_tree(const TriangleMesh& mesh, const MeshTopology& top
   Timer timer;
   double cpu_start = process_cpu_seconds();
   assign_face_ranges(tree);
-  compute_cluster_boxes(tree, mesh, options);
+  compute_node_geometry(tree, mesh, options);
   stats.boxes_seconds = timer.seconds();
   stats.boxes_cpu_seconds = process_cpu_seconds() - cpu_start;
   return tree;

@@ -12,8 +12,9 @@ namespace facerad {
 ClusterTree build_cluster_tree(const TriangleMesh& mesh, const MeshTopology& topology,
                                const ClusterOptions& options = {}, ClusterStats* stats = nullptr);
 
-// Only the contraction (no face order, no boxes; obb[].axes holds each node's PCA frame):
-// for measuring the phases separately.
+// Only the contraction: parent, children, cost and perimeter per node (no face order, no node
+// geometry, no boxes: compute_node_geometry in node_geometry.h does those), for measuring the
+// phases separately.
 ClusterTree contract_dual_graph(const TriangleMesh& mesh, const MeshTopology& topology,
                                 const ClusterOptions& options, ClusterStats* stats);
 

@@ -82,14 +82,13 @@ ClusterTree build_volume_cluster_tree(const TriangleMesh& mesh, VolumeClusterSta
 
   // Geometry bottom-up: nodes are in post-order, so one increasing pass sees children first.
   const size_t n = tree.node_count();
-  tree.step.assign(n, kInvalidIndex);
   tree.cost.assign(n, 0.0f);
   tree.area.assign(n, 0.0f);
   tree.perimeter.assign(n, 0.0f);
   tree.plane_normal.assign(n, Vec3f::Zero());
   tree.plane_d.assign(n, 0.0f);
   tree.mean_normal.assign(n, Vec3f::Zero());
-  tree.obb.assign(n, Obb{});
+  tree.obb.assign(n, ClusterBox{});
   tree.aabb.assign(n, Aabb{});
   tree.fit_error.assign(n, 0.0f);
   std::vector<Vec3f> vector_area(n, Vec3f::Zero());    // Σ A n
@@ -108,7 +107,6 @@ ClusterTree build_volume_cluster_tree(const TriangleMesh& mesh, VolumeClusterSta
   }
   for (uint32_t i = nf; i < n; ++i) {
     const auto [l, r] = tree.children[i];
-    tree.step[i] = i - nf;
     tree.area[i] = tree.area[l] + tree.area[r];
     // Upper bound only (shared edges are not subtracted): volume clusters have no boundary notion.
     tree.perimeter[i] = tree.perimeter[l] + tree.perimeter[r];
@@ -127,7 +125,7 @@ ClusterTree build_volume_cluster_tree(const TriangleMesh& mesh, VolumeClusterSta
     const Vec3f center = tree.area[i] > 0.0f ? Vec3f(weighted_centroid[i] / tree.area[i]) : tree.aabb[i].lower;
     tree.plane_d[i] = -normal.dot(center);
     tree.obb[i].center = 0.5f * (tree.aabb[i].lower + tree.aabb[i].upper);
-    tree.obb[i].axes = Mat3f::Identity();
+    tree.obb[i].set_axes(Mat3f::Identity());
     tree.obb[i].half_extent = 0.5f * (tree.aabb[i].upper - tree.aabb[i].lower);
   }
   if (stats) {

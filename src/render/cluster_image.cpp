@@ -59,7 +59,7 @@ std::vector<ClusterPlaneQuad> cluster_plane_quads(const ClusterTree& tree, const
   quads.reserve(clusters.size());
   for (uint32_t c = 0; c < clusters.size(); ++c) {
     uint32_t node = clusters[c];
-    const Obb& box = tree.obb[node];
+    const Obb box = tree.obb[node].full();
     const Vec3f& n = tree.plane_normal[node];
     // The box's third axis is the plane normal, so the plane cuts the box in a rectangle
     // spanned by the first two axes, around the box centre's projection on the plane.

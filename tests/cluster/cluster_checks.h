@@ -43,7 +43,7 @@ inline void expect_valid_forest(const ClusterTree& tree, const TriangleMesh& mes
   const size_t nodes = tree.node_count();
   ASSERT_EQ(nodes, 2 * n - tree.roots.size());
   EXPECT_EQ(tree.roots.size(), dual_components(mesh));
-  for (auto* v : {&tree.step, &tree.first_face, &tree.face_total}) ASSERT_EQ(v->size(), nodes);
+  for (auto* v : {&tree.first_face, &tree.face_total}) ASSERT_EQ(v->size(), nodes);
   ASSERT_EQ(tree.obb.size(), nodes);
   ASSERT_EQ(tree.aabb.size(), nodes);
   size_t roots = 0;
@@ -57,11 +57,11 @@ inline void expect_valid_forest(const ClusterTree& tree, const TriangleMesh& mes
     }
     if (tree.is_leaf(i)) {
       EXPECT_EQ(tree.children[i][0], kInvalidIndex);
-      EXPECT_EQ(tree.step[i], kInvalidIndex);
+      EXPECT_EQ(tree.step(i), kInvalidIndex);
       EXPECT_EQ(tree.face_total[i], 1u);
       EXPECT_EQ(tree.face_order[tree.first_face[i]], i);
     } else {
-      EXPECT_EQ(tree.step[i], i - n);
+      EXPECT_EQ(tree.step(i), i - n);
       auto [c0, c1] = tree.children[i];
       ASSERT_LT(c0, i);
       ASSERT_LT(c1, i);

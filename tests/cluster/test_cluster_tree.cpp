@@ -64,7 +64,7 @@ TEST(ClusterTree, BoxesContainVerticesAndChildren) {
     test::expect_enclosing_boxes(tree, sphere);
     // The frame is the fit's: third axis = plane normal, orthonormal.
     for (uint32_t i = 0; i < tree.node_count(); ++i) {
-      const Mat3f& a = tree.obb[i].axes;
+      const Mat3f a = tree.obb[i].axes();
       ASSERT_LT((a.transpose() * a - Mat3f::Identity()).norm(), 1e-5f);
       ASSERT_GT(a.col(2).dot(tree.plane_normal[i]), 1 - 1e-5f);
     }
