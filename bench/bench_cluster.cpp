@@ -37,6 +37,14 @@ uint64_t hierarchy_hash(const ClusterTree& tree) {
   return h;
 }
 
+// The heap bytes the tree's arrays hold.
+double tree_bytes(const ClusterTree& t) {
+  auto bytes = [](const auto& v) { return double(v.capacity() * sizeof(v[0])); };
+  return bytes(t.parent) + bytes(t.children) + bytes(t.cost) + bytes(t.area) + bytes(t.perimeter) +
+         bytes(t.plane_normal) + bytes(t.plane_d) + bytes(t.mean_normal) + bytes(t.obb) + bytes(t.aabb) +
+         bytes(t.fit_error) + bytes(t.first_face) + bytes(t.face_total) + bytes(t.face_order) + bytes(t.roots);
+}
+
 // Resets the kernel's peak-RSS mark (VmHWM) to the current RSS (Linux ≥ 4.0; harmless if refused).
 void reset_peak_memory() {
   if (FILE* f = std::fopen("/proc/self/clear_refs", "w")) {
@@ -68,6 +76,8 @@ void run(const std::string& name, const TriangleMesh& mesh, const ClusterOptions
   std::printf("  peak RSS %.0f MB = %.0f bytes/face (before topology+clustering: %.0f MB; the peak above that: %.0f "
               "bytes/face)\n",
               memory_after / 1e6, memory_after / n, memory_before / 1e6, (double(memory_after) - double(memory_before)) / n);
+  std::printf("  peak RSS up to the end of contraction %.0f bytes/face; the final tree holds %.0f bytes/face\n",
+              stats.peak_bytes_after_contraction / n, tree_bytes(tree) / n);
   std::printf("  %zu merges, %zu cost evaluations (%.2f per merge), %zu deferred under a bound, %zu heap pushes, "
               "%zu stale pops, peak heap %zu, %zu parallel edges merged\n",
               stats.contractions, stats.cost_evaluations, double(stats.cost_evaluations) / std::max<size_t>(1, stats.contractions),

@@ -47,6 +47,9 @@ struct ClusterStats {
   size_t stale_pops = 0;                 // lazy heap only
   size_t heap_peak_entries = 0;          // lazy: pushed entries (beyond the sorted initial run)
   size_t roots = 0;
+  // The process's peak resident memory (VmHWM) right after the contraction, before the node
+  // geometry allocates its arrays: tells which phase sets the build's peak.
+  size_t peak_bytes_after_contraction = 0;
 };
 
 }  // namespace facerad

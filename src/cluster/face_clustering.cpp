@@ -56,14 +56,54 @@ struct SlotLinks {
   uint32_t mark_edge;  // the edge of slot a to it, at that contraction
 };
 
+// Per slot, read with its sums: where they are, and the fit part of the lower bound.
+struct SlotFloor {
+  // Its cluster's λ_min(Z) (area times Efit, model units) as a float no larger than the computed
+  // value: the fit part of merge_cost_lower_bound. A triangle is planar: 0.
+  float fit_floor;
+  uint32_t record;  // index into ClusterState::pool, or kInvalidIndex while the slot is one triangle
+};
+
 // Everything contraction needs, per slot (one slot per face, reused by merged clusters).
+//
+// A slot that still holds a single triangle has no stored sums: its quadric is recomputed from
+// the mesh when asked for (exactly the arithmetic that built it, so bit for bit the same). Only
+// merged clusters own a 160-byte record in `pool`; at most n/2 of them are alive at once (each has
+// two or more faces), and a merge frees one record for reuse, so the pool touches at most half
+// the memory that a record per face did (measured: see bench_cluster's peak).
 struct ClusterState {
-  std::vector<SlotSums> sums;
+  const TriangleMesh* mesh = nullptr;
+  ModelFrame frame;
+  std::vector<float> leaf_perimeter;  // per triangle, model units
+  std::vector<SlotSums> pool;         // capacity n/2 + 1, never reallocated
+  std::vector<uint32_t> free_records;
   std::vector<SlotLinks> links;
-  // Per slot, its cluster's λ_min(Z) (area times Efit, model units) as a float no larger than the
-  // computed value: the fit part of merge_cost_lower_bound.
-  std::vector<float> fit_floor;
+  std::vector<SlotFloor> floors;
   std::vector<LiveEdge> edges;
+
+  void leaf_sums(uint32_t t, SlotSums& out) const {
+    out.quadric = ClusterQuadric::triangle(frame.to_model(mesh->corner(t, 0)), frame.to_model(mesh->corner(t, 1)),
+                                           frame.to_model(mesh->corner(t, 2)));
+    out.perimeter = leaf_perimeter[t];
+  }
+  // The sums of a live slot: its record, or its triangle's, computed into scratch.
+  const SlotSums& sums(uint32_t slot, SlotSums& scratch) const {
+    const uint32_t r = floors[slot].record;
+    if (r != kInvalidIndex) return pool[r];
+    leaf_sums(slot, scratch);
+    return scratch;
+  }
+  uint32_t new_record() {
+    if (!free_records.empty()) {
+      uint32_t r = free_records.back();
+      free_records.pop_back();
+      return r;
+    }
+    assert(pool.size() < pool.capacity());
+    pool.emplace_back();
+    return uint32_t(pool.size() - 1);
+  }
+  void prefetch_slot(uint32_t slot) const;
 };
 
 inline int side_of(const LiveEdge& e, uint32_t slot) { return e.end[0] == slot ? 0 : 1; }
@@ -74,6 +114,14 @@ inline void prefetch_sums(const SlotSums& s) {
   prefetch(p);
   prefetch(p + 64);
   prefetch(p + 128);
+}
+// The slot's floor is needed first (it says where the sums are); a leaf's corners hang off its
+// index triple, a merged cluster's sums off its record.
+void ClusterState::prefetch_slot(uint32_t slot) const {
+  prefetch(&floors[slot]);
+  const uint32_t r = floors[slot].record;
+  if (r != kInvalidIndex) prefetch_sums(pool[r]);
+  else prefetch(&mesh->indices[3 * size_t(slot)]);
 }
 
 // What the contraction itself records per node: the links, the cost, and the perimeter (which
@@ -107,8 +155,9 @@ inline float float_below(double v) {
 
 // The cost of contracting edge e now.
 float edge_cost_now(const ClusterState& st, const LiveEdge& e, double inverse_model_area, const ClusterOptions& options) {
-  const SlotSums& a = st.sums[e.end[0]];
-  const SlotSums& b = st.sums[e.end[1]];
+  SlotSums scratch_a, scratch_b;
+  const SlotSums& a = st.sums(e.end[0], scratch_a);
+  const SlotSums& b = st.sums(e.end[1], scratch_b);
   double rho = a.perimeter + b.perimeter - 2.0 * e.length;
   PlaneFit fit;
   MergeCost c = merge_cost(a.quadric + b.quadric, rho, irregularity(a.perimeter, a.quadric.area),
@@ -152,8 +201,7 @@ void run_contraction(ClusterTree& tree, ClusterState& st, const ClusterOptions& 
     if (next != kInvalidIndex) prefetch(&st.edges[next]);
     if (alive(ge.cost)) {
       uint32_t x = ge.end[1 - side];
-      prefetch_sums(st.sums[x]);
-      prefetch(&st.fit_floor[x]);
+      st.prefetch_slot(x);
       st.links[x].mark_step = mark;
       st.links[x].mark_edge = g;
       link(g, side);
@@ -177,8 +225,7 @@ void run_contraction(ClusterTree& tree, ClusterState& st, const ClusterOptions& 
         on_kill(g);
         ++stats.parallel_edges_merged;
       } else {
-        prefetch_sums(st.sums[x]);
-        prefetch(&st.fit_floor[x]);
+        st.prefetch_slot(x);
         ge.end[side] = sa;
         link(g, side);
       }
@@ -188,11 +235,34 @@ void run_contraction(ClusterTree& tree, ClusterState& st, const ClusterOptions& 
   if (tail != kInvalidIndex) st.edges[tail].next[tail_side] = kInvalidIndex;
   lb.head = kInvalidIndex;
 
-  // The merged cluster.
-  SlotSums& a = st.sums[sa];
-  const SlotSums& b = st.sums[sb];
-  a.quadric += b.quadric;
-  a.perimeter = std::max(0.0, a.perimeter + b.perimeter - 2.0 * shared);
+  // The merged cluster, in a record: a's if it has one, else b's, else a new one; b's is freed
+  // when both had one. Sums are added element by element, and a + b == b + a exactly, so which
+  // record receives the sum does not change a bit of it.
+  uint32_t record = st.floors[sa].record;
+  const uint32_t record_b = st.floors[sb].record;
+  if (record != kInvalidIndex && record_b != kInvalidIndex) {
+    st.pool[record].quadric += st.pool[record_b].quadric;
+    st.pool[record].perimeter = st.pool[record].perimeter + st.pool[record_b].perimeter;
+    st.free_records.push_back(record_b);
+  } else if (record != kInvalidIndex || record_b != kInvalidIndex) {
+    const uint32_t leaf = record != kInvalidIndex ? sb : sa;
+    if (record == kInvalidIndex) record = record_b;
+    SlotSums leaf_part;
+    st.leaf_sums(leaf, leaf_part);
+    st.pool[record].quadric += leaf_part.quadric;
+    st.pool[record].perimeter = st.pool[record].perimeter + leaf_part.perimeter;
+  } else {
+    record = st.new_record();
+    SlotSums part_b;
+    st.leaf_sums(sa, st.pool[record]);
+    st.leaf_sums(sb, part_b);
+    st.pool[record].quadric += part_b.quadric;
+    st.pool[record].perimeter = st.pool[record].perimeter + part_b.perimeter;
+  }
+  st.floors[sa].record = record;
+  st.floors[sb].record = kInvalidIndex;
+  SlotSums& a = st.pool[record];
+  a.perimeter = std::max(0.0, a.perimeter - 2.0 * shared);
   const uint32_t node_a = la.node, node_b = lb.node;
   la.node = node;
   lb.node = kInvalidIndex;
@@ -203,7 +273,7 @@ void run_contraction(ClusterTree& tree, ClusterState& st, const ClusterOptions& 
   tree.perimeter[node] = float(a.perimeter * frame.scale);
   // λ_min of the merged cluster for the lower bounds; the plane, normal and frame of the node
   // wait for the parallel pass after contraction (node_geometry.h), off this sequential loop.
-  st.fit_floor[sa] = float_below(fit_plane(a.quadric, false).min_eigenvalue);
+  st.floors[sa].fit_floor = float_below(fit_plane(a.quadric, false).min_eigenvalue);
 
   // New costs for every edge around the merged cluster: computed now, or (defer) only bounded
   // from below, the real cost waiting until the bound surfaces in the heap.
@@ -213,10 +283,12 @@ void run_contraction(ClusterTree& tree, ClusterState& st, const ClusterOptions& 
     LiveEdge& ge = st.edges[g];
     int side = side_of(ge, sa);
     uint32_t x = ge.end[1 - side];
-    const SlotSums& sx = st.sums[x];
+    SlotSums scratch;
+    const SlotSums& sx = st.sums(x, scratch);
     double rho = a.perimeter + sx.perimeter - 2.0 * ge.length;
     if (defer) {
-      double bound = merge_cost_lower_bound(qa.area + sx.quadric.area, double(st.fit_floor[sa]) + double(st.fit_floor[x]),
+      double bound = merge_cost_lower_bound(qa.area + sx.quadric.area,
+                                            double(st.floors[sa].fit_floor) + double(st.floors[x].fit_floor),
                                             rho, gamma_a, irregularity(sx.perimeter, sx.quadric.area),
                                             inverse_model_area, options);
       ++stats.cost_bounds;
@@ -274,8 +346,13 @@ ClusterTree contract_dual_graph(const TriangleMesh& mesh, const MeshTopology& to
       }
     });
     std::vector<float>().swap(graph.length);
-    assign_on_huge_pages(st.sums, n);
-    assign_on_huge_pages(st.fit_floor, n, 0.0f);  // a triangle is planar: λ_min = 0
+    st.mesh = &mesh;
+    st.frame = frame;
+    st.leaf_perimeter = std::move(graph.face_perimeter);
+    // Reserved, not touched: pages are faulted in only as far as records are really used.
+    st.pool.reserve(n / 2 + 1);
+    advise_huge_pages(st.pool.data(), st.pool.capacity() * sizeof(SlotSums));
+    assign_on_huge_pages(st.floors, n, SlotFloor{0.0f, kInvalidIndex});  // a triangle is planar: λ_min = 0
     assign_on_huge_pages(st.links, n, SlotLinks{kInvalidIndex, kInvalidIndex, kInvalidIndex, kInvalidIndex});
     tbb::parallel_for(tbb::blocked_range<uint32_t>(0, n), [&](const tbb::blocked_range<uint32_t>& r) {
       for (uint32_t t = r.begin(); t != r.end(); ++t) {
@@ -289,18 +366,18 @@ ClusterTree contract_dual_graph(const TriangleMesh& mesh, const MeshTopology& to
           le.next[side_of(le, t)] = j + 1 < count ? incident[j + 1] : kInvalidIndex;
         }
 
-        Vec3d p0 = frame.to_model(mesh.corner(t, 0)), p1 = frame.to_model(mesh.corner(t, 1)),
-              p2 = frame.to_model(mesh.corner(t, 2));
-        st.sums[t].quadric = ClusterQuadric::triangle(p0, p1, p2);
-        st.sums[t].perimeter = graph.face_perimeter[t];
         st.links[t].node = t;
-        tree.perimeter[t] = float(st.sums[t].perimeter * frame.scale);
+        tree.perimeter[t] = float(double(st.leaf_perimeter[t]) * frame.scale);
       }
     });
   }
 
-  double model_area = 0;
-  for (const SlotSums& s : st.sums) model_area += s.quadric.area;
+  double model_area = 0;  // summed in face order, one thread (the cost's scale must not depend on threads)
+  for (uint32_t t = 0; t < n; ++t) {
+    SlotSums leaf;
+    st.leaf_sums(t, leaf);
+    model_area += leaf.quadric.area;
+  }
   const double inverse_model_area = model_area > 0.0 ? 1.0 / model_area : 1.0;
   // Initial costs, in parallel.
   const size_t m = st.edges.size();
@@ -442,6 +519,7 @@ ClusterTree build_cluster_tree(const TriangleMesh& mesh, const MeshTopology& top
   ClusterStats local_stats;
   ClusterStats& stats = stats_out ? *stats_out : local_stats;
   ClusterTree tree = contract_dual_graph(mesh, topology, options, &stats);
+  stats.peak_bytes_after_contraction = peak_memory_bytes();
   Timer timer;
   double cpu_start = process_cpu_seconds();
   assign_face_ranges(tree);

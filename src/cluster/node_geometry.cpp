@@ -26,21 +26,29 @@ ClusterQuadric leaf_quadric(const TriangleMesh& mesh, const ModelFrame& frame, u
   return ClusterQuadric::triangle(tri.p[0], tri.p[1], tri.p[2]);
 }
 
-// A leaf's plane is its triangle's own plane (exact, not a fit); the PCA frame still orders its
-// in-plane axes.
+// A leaf's plane is its triangle's own plane (exact, not a fit). Its PCA frame is the in-plane
+// eigenvectors of Z: a 2x2 symmetric problem in closed form (no 3x3 eigen-solve per triangle).
 PlaneFit leaf_fit(const ClusterQuadric& q, const Triangle& tri) {
   const Vec3d &p0 = tri.p[0], &p1 = tri.p[1], &p2 = tri.p[2];
   Vec3d cross = (p1 - p0).cross(p2 - p0);
   double len = cross.norm();
-  PlaneFit fit = fit_plane(q, true);
-  if (!(len > 0.0)) return fit;
-  Vec3d normal = cross / len;
-  Vec3d major = fit.frame.col(0) - fit.frame.col(0).dot(normal) * normal;
-  if (major.norm() > 1e-9) {
-    major.normalize();
-  } else {
-    major = (p1 - p0).normalized();
-  }
+  if (!(len > 0.0) || !(q.area > 0.0)) return fit_plane(q, true);
+  PlaneFit fit;
+  const Vec3d normal = cross / len;
+  const Vec3d helper = std::abs(normal.x()) < 0.9 ? Vec3d::UnitX() : Vec3d::UnitY();
+  const Vec3d u = helper.cross(normal).normalized(), v = normal.cross(u);
+  const Vec3d b = q.b();
+  const Mat3d z = q.second_moment.full() - (b * b.transpose()) / q.area;
+  const double zuu = u.dot(z * u), zuv = u.dot(z * v), zvv = v.dot(z * v);
+  // Larger eigenvalue of [[zuu, zuv], [zuv, zvv]] and its eigenvector, from whichever of the two
+  // rows of (M − λ1·I) is better conditioned.
+  const double half_gap = 0.5 * (zuu - zvv);
+  const double lambda1 = 0.5 * (zuu + zvv) + std::sqrt(half_gap * half_gap + zuv * zuv);
+  Eigen::Vector2d e0(zuv, lambda1 - zuu), e1(lambda1 - zvv, zuv);
+  Eigen::Vector2d e = e0.squaredNorm() > e1.squaredNorm() ? e0 : e1;
+  Vec3d major = e.x() * u + e.y() * v;
+  if (major.norm() > 1e-9 * (zuu + zvv) && major.norm() > 0.0) major.normalize();
+  else major = (p1 - p0).normalized();  // isotropic (an equilateral triangle): any in-plane axis
   fit.frame.col(0) = major;
   fit.frame.col(1) = normal.cross(major);
   fit.frame.col(2) = normal;
