@@ -81,8 +81,8 @@ void bench_scene(Scene scene, int width, int height, const char* images) {
   g.pixel_samples = 16;
   g.rays_per_link = 4;
   write_png(dir + "/cornell-gather.png", render_gather(scene, rays, camera, result, g));
-  write_png(dir + "/cornell-smooth.png", render_smooth(scene, rays, camera, result.solution, 16));
-  write_png(dir + "/cornell-flat.png", render_flat(scene, rays, camera, result.solution, 16));
+  write_png(dir + "/cornell-smooth.png", render_smooth(scene, rays, camera, result, 16));
+  write_png(dir + "/cornell-flat.png", render_flat_elements(scene, rays, camera, result, 16));
   std::printf("  wrote %s/cornell-{pathtraced,gather,smooth,flat}.png\n", dir.c_str());
 }
 

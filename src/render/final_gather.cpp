@@ -58,6 +58,18 @@ float irradiance_strength(const ElementHierarchy& h, uint32_t r, const ChannelVe
 
 }  // namespace
 
+std::vector<uint32_t> triangle_elements(const ElementHierarchy& h, size_t triangle_count) {
+  std::vector<uint32_t> element(triangle_count, kInvalidIndex);
+  for (uint32_t e = 0; e < h.element_count(); ++e) {
+    const ElementKind k = h.kind[e];
+    if (k == ElementKind::kSubTriangle) continue;  // shares its triangle's face
+    if (k != ElementKind::kTriangle && h.has_children(e)) continue;
+    for (uint32_t i = h.first_face[e], end = h.first_face[e] + h.face_total[e]; i < end; ++i)
+      element[h.face_order[i]] = e;
+  }
+  return element;
+}
+
 GatherContext make_gather_context(const Scene& scene, const FcrResult& result, const GatherOptions& options) {
   const ElementHierarchy& h = result.hierarchy;
   const size_t ne = h.element_count();
@@ -116,18 +128,7 @@ GatherContext make_gather_context(const Scene& scene, const FcrResult& result, c
   c.traced_links = size_t(std::count(probability.begin(), probability.end(), 1.0f));
   c.folded_links = result.links.size() - c.traced_links;
 
-  // Each triangle's deepest materialised element: the leaves of the materialised hierarchy
-  // partition the faces (children cover their parent's face range), except that sub-triangles
-  // share their triangle's face, so a subdivided triangle maps to its kTriangle element and
-  // leaf_at descends by position.
-  c.triangle_element.assign(nf, kInvalidIndex);
-  for (uint32_t e = 0; e < ne; ++e) {
-    const ElementKind k = h.kind[e];
-    if (k == ElementKind::kSubTriangle) continue;
-    if (k != ElementKind::kTriangle && h.has_children(e)) continue;
-    for (uint32_t i = h.first_face[e], end = h.first_face[e] + h.face_total[e]; i < end; ++i)
-      c.triangle_element[h.face_order[i]] = e;
-  }
+  c.triangle_element = triangle_elements(h, nf);
 
   c.planar_radiosity.assign(ne, Rgb::Zero());
   for (uint32_t e = 0; e < ne; ++e) {

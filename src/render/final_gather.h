@@ -98,6 +98,12 @@ struct GatherContext {
   size_t gathered_link_count(uint32_t leaf) const;
 };
 
+// Per mesh triangle: its deepest materialised element that is not a sub-triangle: its kTriangle
+// element (whose sub-triangles, if any, are found by position), or the frontier cluster holding
+// it; kInvalidIndex for a triangle no element covers. The leaves of the materialised hierarchy
+// partition the faces (children cover their parent's face range).
+std::vector<uint32_t> triangle_elements(const ElementHierarchy& h, size_t triangle_count);
+
 // Splits the links by options.traced_share (see GatherContext).
 GatherContext make_gather_context(const Scene& scene, const FcrResult& result, const GatherOptions& options = {});
 

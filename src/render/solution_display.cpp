@@ -105,8 +105,11 @@ DisplayResult display_solution(const Scene& scene, const RayScene& rays, const C
       break;
     }
     case DisplayMode::kSmooth:
-      out.image = render_smooth(scene, rays, camera, solution, options.pixel_samples, options.crease_angle_deg,
-                                options.twin);
+      // Per leaf element for fcr (its sub-triangles), per triangle for the other methods.
+      out.image = fcr ? render_smooth(scene, rays, camera, *fcr, options.pixel_samples, options.crease_angle_deg,
+                                      options.twin)
+                      : render_smooth(scene, rays, camera, solution, options.pixel_samples, options.crease_angle_deg,
+                                      options.twin);
       std::snprintf(text, sizeof text, "%g", options.crease_angle_deg);
       out.metadata.emplace_back("facerad:crease_angle_deg", text);
       break;

@@ -30,7 +30,7 @@ ClusterTree cluster_tree_of(const Scene& scene) {
   return build_cluster_tree(scene.mesh, build_topology(scene.mesh));
 }
 
-TEST(Gather, CornellBoxMatchesThePathTracerBetterThanFlat) {
+TEST(Gather, CornellBoxMatchesThePathTracerBetterThanFlatAndSoDoesSmooth) {
   Scene scene = load_scene(source_dir() / "scenes/cornell-box/cornell-box.json");
   RayScene rays(scene.mesh);
   ClusterTree tree = cluster_tree_of(scene);
@@ -70,7 +70,7 @@ TEST(Gather, CornellBoxMatchesThePathTracerBetterThanFlat) {
   const Image gathered = render_gather(scene, rays, camera, result, gather, &stats);
   const double gather_seconds = timer.seconds();
   const Image flat = render_flat_elements(scene, rays, camera, result, gather.pixel_samples);
-  const Image smooth = render_smooth(scene, rays, camera, result.solution, gather.pixel_samples);
+  const Image smooth = render_smooth(scene, rays, camera, result, gather.pixel_samples);
 
   // Two figures, both asserted. The whole image is the measure, but its norm is ~90% the
   // emitter's own pixels (Le² ≫ wall²), which every display gets right, so it is lenient on the
@@ -124,6 +124,10 @@ TEST(Gather, CornellBoxMatchesThePathTracerBetterThanFlat) {
   EXPECT_LE(g.lit, 0.05);
   EXPECT_LT(g.whole, f.whole);
   EXPECT_LT(g.lit, f.lit);
+  // Smooth interpolates the same leaves as flat shows, mean-preserving (smooth_display.h), so it
+  // must be closer to the reference than flat (measured 1.97% / 5.15% against 2.08% / 5.98%).
+  EXPECT_LT(s.whole, f.whole);
+  EXPECT_LT(s.lit, f.lit);
 }
 
 // A small emitter (side 0.2, Le = 1, at z = 2, facing down), a black square occluder (side 0.5 at
@@ -226,7 +230,7 @@ TEST(Gather, NoLightLeaksThroughAThinWall) {
   for (float x : {-0.5f, 0.5f}) {
     const Camera camera = room_camera(x);
     const Image gathered = render_gather(scene, rays, camera, result, options);
-    const Image smooth = render_smooth(scene, rays, camera, result.solution, 1);
+    const Image smooth = render_smooth(scene, rays, camera, result, 1);
     double gather_max = 0, smooth_max = 0, gather_mean = 0;
     for (float v : gathered.pixels) gather_max = std::max<double>(gather_max, v), gather_mean += v;
     for (float v : smooth.pixels) smooth_max = std::max<double>(smooth_max, v);
