@@ -56,8 +56,12 @@ struct SlotLinks {
   uint32_t mark_edge;  // the edge of slot a to it, at that contraction
 };
 
-// Per slot, read with its sums: where they are, and the fit part of the lower bound.
+// Per slot, everything a lower bound reads (merge_cost_lower_bound: areas, perimeters, fit
+// floors), so bounding a neighbour touches this one 24-byte record and neither the 160-byte sums
+// nor, for a triangle, the mesh; and where the full sums are.
 struct SlotFloor {
+  double area;       // c of the cluster's quadric
+  double perimeter;  // model units
   // Its cluster's λ_min(Z) (area times Efit, model units) as a float no larger than the computed
   // value: the fit part of merge_cost_lower_bound. A triangle is planar: 0.
   float fit_floor;
@@ -74,7 +78,6 @@ struct SlotFloor {
 struct ClusterState {
   const TriangleMesh* mesh = nullptr;
   ModelFrame frame;
-  std::vector<float> leaf_perimeter;  // per triangle, model units
   std::vector<SlotSums> pool;         // capacity n/2 + 1, never reallocated
   std::vector<uint32_t> free_records;
   std::vector<SlotLinks> links;
@@ -84,7 +87,7 @@ struct ClusterState {
   void leaf_sums(uint32_t t, SlotSums& out) const {
     out.quadric = ClusterQuadric::triangle(frame.to_model(mesh->corner(t, 0)), frame.to_model(mesh->corner(t, 1)),
                                            frame.to_model(mesh->corner(t, 2)));
-    out.perimeter = leaf_perimeter[t];
+    out.perimeter = floors[t].perimeter;  // a triangle's slot keeps its own perimeter until it merges
   }
   // The sums of a live slot: its record, or its triangle's, computed into scratch.
   const SlotSums& sums(uint32_t slot, SlotSums& scratch) const {
@@ -117,12 +120,9 @@ inline void prefetch_sums(const SlotSums& s) {
 }
 // The slot's floor is needed first (it says where the sums are); a leaf's corners hang off its
 // index triple, a merged cluster's sums off its record.
-void ClusterState::prefetch_slot(uint32_t slot) const {
-  prefetch(&floors[slot]);
-  const uint32_t r = floors[slot].record;
-  if (r != kInvalidIndex) prefetch_sums(pool[r]);
-  else prefetch(&mesh->indices[3 * size_t(slot)]);
-}
+// Only the floor record: that is all a deferred neighbour update reads (reading the record index
+// here to prefetch the sums would itself stall on the miss).
+void ClusterState::prefetch_slot(uint32_t slot) const { prefetch(&floors[slot]); }
 
 // What the contraction itself records per node: the links, the cost, and the perimeter (which
 // needs the contracted edge's shared length, known only here). Everything else a node holds is a
@@ -263,6 +263,8 @@ void run_contraction(ClusterTree& tree, ClusterState& st, const ClusterOptions& 
   st.floors[sb].record = kInvalidIndex;
   SlotSums& a = st.pool[record];
   a.perimeter = std::max(0.0, a.perimeter - 2.0 * shared);
+  st.floors[sa].area = a.quadric.area;
+  st.floors[sa].perimeter = a.perimeter;
   const uint32_t node_a = la.node, node_b = lb.node;
   la.node = node;
   lb.node = kInvalidIndex;
@@ -283,17 +285,17 @@ void run_contraction(ClusterTree& tree, ClusterState& st, const ClusterOptions& 
     LiveEdge& ge = st.edges[g];
     int side = side_of(ge, sa);
     uint32_t x = ge.end[1 - side];
-    SlotSums scratch;
-    const SlotSums& sx = st.sums(x, scratch);
-    double rho = a.perimeter + sx.perimeter - 2.0 * ge.length;
+    const SlotFloor& fx = st.floors[x];
+    double rho = a.perimeter + fx.perimeter - 2.0 * ge.length;
     if (defer) {
-      double bound = merge_cost_lower_bound(qa.area + sx.quadric.area,
-                                            double(st.floors[sa].fit_floor) + double(st.floors[x].fit_floor),
-                                            rho, gamma_a, irregularity(sx.perimeter, sx.quadric.area),
-                                            inverse_model_area, options);
+      double bound = merge_cost_lower_bound(qa.area + fx.area, double(st.floors[sa].fit_floor) + double(fx.fit_floor),
+                                            rho, gamma_a, irregularity(fx.perimeter, fx.area), inverse_model_area,
+                                            options);
       ++stats.cost_bounds;
       on_new_cost(g, ge, sanitize_bound(bound), false);
     } else {
+      SlotSums scratch;
+      const SlotSums& sx = st.sums(x, scratch);
       PlaneFit fit;
       MergeCost c = merge_cost(qa + sx.quadric, rho, gamma_a, irregularity(sx.perimeter, sx.quadric.area),
                                inverse_model_area, options, fit);
@@ -348,11 +350,10 @@ ClusterTree contract_dual_graph(const TriangleMesh& mesh, const MeshTopology& to
     std::vector<float>().swap(graph.length);
     st.mesh = &mesh;
     st.frame = frame;
-    st.leaf_perimeter = std::move(graph.face_perimeter);
     // Reserved, not touched: pages are faulted in only as far as records are really used.
     st.pool.reserve(n / 2 + 1);
     advise_huge_pages(st.pool.data(), st.pool.capacity() * sizeof(SlotSums));
-    assign_on_huge_pages(st.floors, n, SlotFloor{0.0f, kInvalidIndex});  // a triangle is planar: λ_min = 0
+    assign_on_huge_pages(st.floors, n, SlotFloor{0.0, 0.0, 0.0f, kInvalidIndex});  // a triangle is planar: λ_min = 0
     assign_on_huge_pages(st.links, n, SlotLinks{kInvalidIndex, kInvalidIndex, kInvalidIndex, kInvalidIndex});
     tbb::parallel_for(tbb::blocked_range<uint32_t>(0, n), [&](const tbb::blocked_range<uint32_t>& r) {
       for (uint32_t t = r.begin(); t != r.end(); ++t) {
@@ -367,17 +368,17 @@ ClusterTree contract_dual_graph(const TriangleMesh& mesh, const MeshTopology& to
         }
 
         st.links[t].node = t;
-        tree.perimeter[t] = float(double(st.leaf_perimeter[t]) * frame.scale);
+        st.floors[t].perimeter = graph.face_perimeter[t];
+        st.floors[t].area = ClusterQuadric::triangle(frame.to_model(mesh.corner(t, 0)), frame.to_model(mesh.corner(t, 1)),
+                                                     frame.to_model(mesh.corner(t, 2)))
+                                .area;
+        tree.perimeter[t] = float(st.floors[t].perimeter * frame.scale);
       }
     });
   }
 
   double model_area = 0;  // summed in face order, one thread (the cost's scale must not depend on threads)
-  for (uint32_t t = 0; t < n; ++t) {
-    SlotSums leaf;
-    st.leaf_sums(t, leaf);
-    model_area += leaf.quadric.area;
-  }
+  for (uint32_t t = 0; t < n; ++t) model_area += st.floors[t].area;
   const double inverse_model_area = model_area > 0.0 ? 1.0 / model_area : 1.0;
   // Initial costs, in parallel.
   const size_t m = st.edges.size();
