@@ -48,25 +48,23 @@ struct alignas(32) SlotSums {
 };
 static_assert(sizeof(SlotSums) == 160);
 
-// The bookkeeping of a slot (one 16-byte record, one cache line touched per slot).
-struct SlotLinks {
-  uint32_t node;       // tree node currently living in the slot
-  uint32_t head;       // first dual edge of the slot's adjacency list
-  uint32_t mark_step;  // contraction that last marked this slot as a neighbour of slot a
-  uint32_t mark_edge;  // the edge of slot a to it, at that contraction
-};
-
-// Per slot, everything a lower bound reads (merge_cost_lower_bound: areas, perimeters, fit
-// floors), so bounding a neighbour touches this one 24-byte record and neither the 160-byte sums
-// nor, for a triangle, the mesh; and where the full sums are.
+// Per slot, in one 40-byte record: its bookkeeping (list head, tree node, neighbour mark) and
+// everything a lower bound reads (merge_cost_lower_bound: area, perimeter, fit floor), so marking
+// and then bounding a neighbour touches this record only — neither the 160-byte sums nor, for a
+// triangle, the mesh — and where the full sums are.
 struct SlotFloor {
   double area;       // c of the cluster's quadric
   double perimeter;  // model units
   // Its cluster's λ_min(Z) (area times Efit, model units) as a float no larger than the computed
   // value: the fit part of merge_cost_lower_bound. A triangle is planar: 0.
   float fit_floor;
-  uint32_t record;  // index into ClusterState::pool, or kInvalidIndex while the slot is one triangle
+  uint32_t record;     // index into ClusterState::pool, or kInvalidIndex while the slot is one triangle
+  uint32_t node;       // tree node currently living in the slot
+  uint32_t head;       // first dual edge of the slot's adjacency list
+  uint32_t mark_step;  // contraction that last marked this slot as a neighbour of slot a
+  uint32_t mark_edge;  // the edge of slot a to it, at that contraction
 };
+static_assert(sizeof(SlotFloor) == 40);
 
 // Everything contraction needs, per slot (one slot per face, reused by merged clusters).
 //
@@ -80,7 +78,6 @@ struct ClusterState {
   ModelFrame frame;
   std::vector<SlotSums> pool;         // capacity n/2 + 1, never reallocated
   std::vector<uint32_t> free_records;
-  std::vector<SlotLinks> links;
   std::vector<SlotFloor> floors;
   std::vector<LiveEdge> edges;
 
@@ -182,8 +179,8 @@ void run_contraction(ClusterTree& tree, ClusterState& st, const ClusterOptions& 
   const uint32_t step = uint32_t(stats.contractions++);
   const uint32_t node = tree.face_count + step;
   const uint32_t mark = step;  // unique per contraction
-  SlotLinks& la = st.links[sa];
-  SlotLinks& lb = st.links[sb];
+  SlotFloor& la = st.floors[sa];
+  SlotFloor& lb = st.floors[sb];
 
   // Walk a's list: drop dead edges, mark a's neighbours.
   uint32_t tail = kInvalidIndex;
@@ -202,8 +199,8 @@ void run_contraction(ClusterTree& tree, ClusterState& st, const ClusterOptions& 
     if (alive(ge.cost)) {
       uint32_t x = ge.end[1 - side];
       st.prefetch_slot(x);
-      st.links[x].mark_step = mark;
-      st.links[x].mark_edge = g;
+      st.floors[x].mark_step = mark;
+      st.floors[x].mark_edge = g;
       link(g, side);
     }
     g = next;
@@ -218,7 +215,7 @@ void run_contraction(ClusterTree& tree, ClusterState& st, const ClusterOptions& 
     if (next != kInvalidIndex) prefetch(&st.edges[next]);
     if (alive(ge.cost)) {
       uint32_t x = ge.end[1 - side];
-      SlotLinks& lx = st.links[x];
+      SlotFloor& lx = st.floors[x];
       if (lx.mark_step == mark) {
         st.edges[lx.mark_edge].length += ge.length;
         ge.cost = kDeadEdge;  // stays in x's list until x is next merged
@@ -353,21 +350,22 @@ ClusterTree contract_dual_graph(const TriangleMesh& mesh, const MeshTopology& to
     // Reserved, not touched: pages are faulted in only as far as records are really used.
     st.pool.reserve(n / 2 + 1);
     advise_huge_pages(st.pool.data(), st.pool.capacity() * sizeof(SlotSums));
-    assign_on_huge_pages(st.floors, n, SlotFloor{0.0, 0.0, 0.0f, kInvalidIndex});  // a triangle is planar: λ_min = 0
-    assign_on_huge_pages(st.links, n, SlotLinks{kInvalidIndex, kInvalidIndex, kInvalidIndex, kInvalidIndex});
+    // A triangle is planar: λ_min = 0.
+    assign_on_huge_pages(st.floors, n,
+                         SlotFloor{0.0, 0.0, 0.0f, kInvalidIndex, kInvalidIndex, kInvalidIndex, kInvalidIndex, kInvalidIndex});
     tbb::parallel_for(tbb::blocked_range<uint32_t>(0, n), [&](const tbb::blocked_range<uint32_t>& r) {
       for (uint32_t t = r.begin(); t != r.end(); ++t) {
         // Each slot's adjacency list in increasing edge order; every (edge, side) link is
         // written by the one face at that side, so faces can go in parallel.
         uint32_t incident[3];
         int count = graph.incident_edges(topology, t, incident);
-        st.links[t].head = count > 0 ? incident[0] : kInvalidIndex;
+        st.floors[t].head = count > 0 ? incident[0] : kInvalidIndex;
         for (int j = 0; j < count; ++j) {
           LiveEdge& le = st.edges[incident[j]];
           le.next[side_of(le, t)] = j + 1 < count ? incident[j + 1] : kInvalidIndex;
         }
 
-        st.links[t].node = t;
+        st.floors[t].node = t;
         st.floors[t].perimeter = graph.face_perimeter[t];
         st.floors[t].area = ClusterQuadric::triangle(frame.to_model(mesh.corner(t, 0)), frame.to_model(mesh.corner(t, 1)),
                                                      frame.to_model(mesh.corner(t, 2)))
