@@ -3,8 +3,16 @@
 // time within 2×, the paper's sub-linear claim), plus visibility rays/s.
 //
 //   bench_fcr [big_triangles=1000000] [error=2e-4]
+//   bench_fcr --scene SCENE|lit:N [error=2e-4]    one scene, with a census of its final links
+//
+// The census answers "what does the solution touch?": final links by the kind of their receiver
+// and source (volume, cluster, triangle, sub-triangle) and by the part of the scene the receiver
+// lies in (the object of its first face), and the elements materialised per kind and depth. A
+// solution that is sub-linear in the input keeps these flat as an object's tessellation grows.
+#include <array>
 #include <cstdio>
 #include <cstdlib>
+#include <map>
 #include <string>
 
 #include "cluster/face_clustering.h"
@@ -25,7 +33,61 @@ struct Figures {
   size_t triangles = 0, links = 0, elements = 0, rays = 0;
 };
 
-Figures run(const Scene& scene, double error) {
+const char* kind_name(ElementKind k) {
+  switch (k) {
+    case ElementKind::kVolume: return "volume";
+    case ElementKind::kCluster: return "cluster";
+    case ElementKind::kTriangle: return "triangle";
+    case ElementKind::kSubTriangle: return "subtri";
+  }
+  return "?";
+}
+
+void print_census(const Scene& scene, const FcrResult& r) {
+  const ElementHierarchy& h = r.hierarchy;
+  const size_t n = h.element_count();
+  std::vector<uint16_t> depth(n, 0);
+  for (size_t e = 1; e < n; ++e) depth[e] = uint16_t(depth[h.parent[e]] + 1);  // parents precede children
+  auto object_of = [&](uint32_t e) -> std::string {
+    const uint32_t f = h.face_order[h.first_face[e]];
+    if (h.kind[e] == ElementKind::kVolume) return "(volume)";
+    return scene.objects[scene.mesh.object[f]].name;
+  };
+  std::map<std::pair<int, int>, size_t> by_kind;
+  std::map<std::string, std::array<size_t, 4>> by_object;  // receiver object -> receiver kind counts
+  std::map<std::string, size_t> source_object;
+  for (const Link& l : r.links) {
+    ++by_kind[{int(h.kind[l.receiver]), int(h.kind[l.source])}];
+    ++by_object[object_of(l.receiver)][int(h.kind[l.receiver])];
+    ++source_object[object_of(l.source)];
+  }
+  std::printf("  final links by receiver kind <- source kind:\n");
+  for (const auto& [k, count] : by_kind)
+    std::printf("    %-9s <- %-9s %9zu\n", kind_name(ElementKind(k.first)), kind_name(ElementKind(k.second)), count);
+  std::printf("  final links by receiver object (volume/cluster/triangle/subtri receivers) and as sources:\n");
+  for (const auto& [name, c] : by_object)
+    std::printf("    %-14s %8zu %8zu %8zu %8zu   as source %8zu\n", name.c_str(), c[0], c[1], c[2], c[3],
+                source_object[name]);
+  std::map<std::pair<int, int>, size_t> elements;  // (kind, depth)
+  std::map<std::string, std::array<size_t, 4>> elements_by_object;
+  for (size_t e = 0; e < n; ++e) {
+    ++elements[{int(h.kind[e]), depth[e]}];
+    ++elements_by_object[object_of(uint32_t(e))][int(h.kind[e])];
+  }
+  std::printf("  elements by object (volume/cluster/triangle/subtri):\n");
+  for (const auto& [name, c] : elements_by_object)
+    std::printf("    %-14s %8zu %8zu %8zu %8zu\n", name.c_str(), c[0], c[1], c[2], c[3]);
+  std::printf("  elements by kind: depth histogram (depth:count)\n");
+  int last_kind = -1;
+  for (const auto& [k, count] : elements) {
+    if (k.first != last_kind) std::printf("%s    %-9s", last_kind < 0 ? "" : "\n", kind_name(ElementKind(k.first)));
+    last_kind = k.first;
+    std::printf(" %d:%zu", k.second, count);
+  }
+  std::printf("\n");
+}
+
+Figures run(const Scene& scene, double error, bool census = false) {
   Figures f;
   f.triangles = scene.mesh.triangle_count();
   RayScene rays(scene.mesh);
@@ -36,13 +98,18 @@ Figures run(const Scene& scene, double error) {
   FcrOptions options;
   options.error = error;
   t.reset();
-  RadiositySolution s = solve_face_cluster_radiosity(scene, tree, rays, options);
+  FcrResult r = solve_face_cluster_radiosity_detailed(scene, tree, rays, options);
   f.solve_s = t.seconds();
+  const RadiositySolution& s = r.solution;
   for (const auto& [name, seconds] : s.stats.phase_seconds)
     if (name == "refine") f.refine_s = seconds;
   f.links = s.stats.links;
   f.elements = s.stats.elements;
   f.rays = s.stats.rays;
+  if (census) {
+    for (const std::string& round : s.stats.rounds_json) std::printf("  %s\n", round.c_str());
+    print_census(scene, r);
+  }
   return f;
 }
 
@@ -56,6 +123,13 @@ void print(const char* label, const Figures& f) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  if (argc > 2 && std::string(argv[1]) == "--scene") {
+    const std::string which = argv[2];
+    const double error = argc > 3 ? std::atof(argv[3]) : FcrOptions{}.error;
+    const Scene scene = which.rfind("lit:", 0) == 0 ? lit_room(size_t(std::atoll(which.c_str() + 4))) : load_scene(which);
+    print(which.c_str(), run(scene, error, /*census=*/true));
+    return 0;
+  }
   const size_t big = argc > 1 ? size_t(std::atoll(argv[1])) : 1000000;
   const double error = argc > 2 ? std::atof(argv[2]) : FcrOptions{}.error;
   const Scene cornell = load_scene(std::string(FACERAD_SOURCE_DIR) + "/scenes/cornell-box/cornell-box.json");

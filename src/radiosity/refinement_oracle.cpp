@@ -76,6 +76,11 @@ float link_power_bound(const ElementHierarchy& h, uint32_t source, uint32_t rece
          (kPi * g.distance_squared + h.moments[source].area_m2);
 }
 
+float self_link_power_bound(const ElementHierarchy& h, uint32_t e, float radiosity, float reflectance) {
+  if (is_planar(h.kind[e]) || h.cone[e].cos_half_angle >= 1.0f) return 0.0f;
+  return reflectance * radiosity * h.moments[e].area_m2;
+}
+
 SplitChoice choose_split(const ElementHierarchy& h, uint32_t source, uint32_t receiver) {
   const bool source_larger = h.bounding_radius[source] > h.bounding_radius[receiver];
   const SplitChoice first = source_larger ? SplitChoice::kSource : SplitChoice::kReceiver;

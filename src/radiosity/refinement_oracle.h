@@ -57,6 +57,17 @@ bool receiver_turns_away(const ElementHierarchy& h, uint32_t s, uint32_t r);
 float link_power_bound(const ElementHierarchy& h, uint32_t source, uint32_t receiver, float source_radiosity,
                        float receiver_reflectance);
 
+// Upper bound on the reflected power that the faces of e exchange among themselves (W,
+// luminance): the light leaving e is at most B̂_e · A_e, and ρ_e of what lands back on e shows
+// again, so ρ_e · B̂_e · A_e bounds what the self-link stands for (form factor F_ee ≤ 1). Zero
+// when e cannot see itself: a planar element, or a cluster whose normals are all parallel (a ray
+// leaving one such face's front, n·d > 0, cannot reach another's front, which needs n·d < 0).
+// The solver splits a self-link into its children's pairs only while this exceeds ε; below it
+// the self-link is kept dormant (re-examined at the next, smaller ε) instead of recursing to
+// every leaf of the cluster — which made the touched hierarchy grow with the tessellation
+// (museum 30k: every statue cluster and triangle materialised, 54k statue elements; 1.5k after).
+float self_link_power_bound(const ElementHierarchy& h, uint32_t e, float radiosity, float reflectance);
+
 enum class SplitChoice : uint8_t { kNone, kSource, kReceiver };
 
 // The end that looks larger from the other (larger bounding radius; the receiver on ties),
