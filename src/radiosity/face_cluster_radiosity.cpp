@@ -25,16 +25,6 @@ namespace {
 
 constexpr std::array<float, 3> kLuminance = {0.2126f, 0.7152f, 0.0722f};
 constexpr int kMaxRaysPerLink = 64;
-// The receiver-cancellation split (decide) compares a curved receiver's cancelled reflected power
-// with ε / this. A link's ε bounds what its error could be and is usually far above it; the
-// cancellation estimate is power the receiver's faces really lose (light from opposite sides
-// summed before max(0, n·Ẽ)), it is systematic (always a loss), and every curved element of a
-// statue carries its own: with the divisor 1 a statue of a few thousand elements each just under
-// ε came out 20-50% dark in a furnace (museum 10k: room + statues, ρ = 0.5, every front emitting;
-// trefoil −47%, cinquefoil −49%, blob −21%). Measured on that furnace (statues' mean B/B*−1):
-// divisor 16: −7..−22%, 64: −3..−14%, 256: −1.3..−11% (the rest is the source side, see the
-// report in issue 4); links 1.0M, 2.3M, 2.8M, 2.9M.
-constexpr float kCancellationSplitDivisor = 64.0f;
 
 struct Candidate {
   uint32_t source, receiver;
@@ -218,10 +208,9 @@ class FcrSolver {
       if (!isotropic_ && (folded(s) || folded(r))) bound = std::numeric_limits<float>::infinity();
     }
     // A link into a curved receiver that other links light from other sides: its part of the
-    // vector sum may cancel (cancellation_loss); split the receiver while that loss exceeds
-    // ε / kCancellationSplitDivisor (see there: the loss is not a bound but light actually lost).
-    if (bound <= epsilon && !is_planar(h_.kind[r]) && h_.can_split(r) &&
-        cancellation_loss(r) > epsilon / kCancellationSplitDivisor && !receiver_faces_source(h_, s, r)) {
+    // vector sum may cancel (cancellation_loss); split the receiver while that loss exceeds ε.
+    if (bound <= epsilon && !is_planar(h_.kind[r]) && h_.can_split(r) && cancellation_loss(r) > epsilon &&
+        !receiver_faces_source(h_, s, r)) {
       d.action = Action::kSplitReceiver;
       return d;
     }
