@@ -5,7 +5,8 @@
 // pictures (DIR/cornell-{pathtraced,gather,smooth,flat}.png: 1024 spp reference, 16 pixel
 // samples each).
 //   build/bench/bench_gather [--images DIR] [--statue N | --no-statue] [--share S] [--roulette R] [--trust]
-//                            [extra_scene ...]
+//                            [--size WxH] [extra_scene ...]
+// --size WxH: the resolution of the statue room and the extra scenes (default 1920x1080).
 // --share S: GatherOptions::traced_share (0 = re-evaluate every link, the slow exact gather).
 #include <cstdio>
 #include <ctime>
@@ -91,6 +92,7 @@ void bench_scene(Scene scene, int width, int height, const char* images) {
 int main(int argc, char** argv) {
   const char* images = nullptr;
   size_t statue = 1000000;
+  int width = 1920, height = 1080;
   std::vector<std::string> extra;
   for (int i = 1; i < argc; ++i) {
     if (!std::strcmp(argv[i], "--images") && i + 1 < argc) images = argv[++i];
@@ -99,10 +101,11 @@ int main(int argc, char** argv) {
     else if (!std::strcmp(argv[i], "--share") && i + 1 < argc) g_share = float(std::atof(argv[++i]));
     else if (!std::strcmp(argv[i], "--roulette") && i + 1 < argc) g_roulette = float(std::atof(argv[++i]));
     else if (!std::strcmp(argv[i], "--trust")) g_trust = true;
+    else if (!std::strcmp(argv[i], "--size") && i + 1 < argc) std::sscanf(argv[++i], "%dx%d", &width, &height);
     else extra.push_back(argv[i]);
   }
   bench_scene(load_scene(std::string(FACERAD_SOURCE_DIR) + "/scenes/cornell-box/cornell-box.json"), 512, 512, images);
-  if (statue > 0) bench_scene(lit_room(statue), 1920, 1080, nullptr);
-  for (const std::string& path : extra) bench_scene(load_scene(path), 1920, 1080, nullptr);
+  if (statue > 0) bench_scene(lit_room(statue), width, height, nullptr);
+  for (const std::string& path : extra) bench_scene(load_scene(path), width, height, nullptr);
   return 0;
 }

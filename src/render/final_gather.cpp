@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <array>
 #include <atomic>
+#include <cmath>
 #include <limits>
 #include <stdexcept>
 
@@ -109,19 +110,40 @@ GatherContext make_gather_context(const Scene& scene, const FcrResult& result, c
     }
   }
 
-  // Traced links grouped by receiver (counting sort, stable, so the gather order is the solver's).
+  // Links grouped by receiver, traced ones first (counting sort, stable, so the gather order
+  // is the solver's), then the roulette candidates with their cumulative hazards.
+  std::vector<uint32_t> traced_count(ne, 0), roulette_count(ne, 0);
+  for (size_t i = 0; i < result.links.size(); ++i) {
+    const uint32_t r = result.links[i].receiver;
+    if (r >= ne || !(probability[i] > 0.0f)) continue;
+    ++(probability[i] >= 1.0f ? traced_count : roulette_count)[r];
+  }
   c.link_begin.assign(ne + 1, 0);
-  for (size_t i = 0; i < result.links.size(); ++i)
-    if (probability[i] > 0.0f && result.links[i].receiver < ne) ++c.link_begin[result.links[i].receiver + 1];
-  for (size_t e = 0; e < ne; ++e) c.link_begin[e + 1] += c.link_begin[e];
+  c.roulette_begin.assign(ne, 0);
+  for (size_t e = 0; e < ne; ++e) {
+    c.roulette_begin[e] = c.link_begin[e] + traced_count[e];
+    c.link_begin[e + 1] = c.roulette_begin[e] + roulette_count[e];
+  }
   c.link_order.resize(c.link_begin[ne]);
-  std::vector<uint32_t> cursor(c.link_begin.begin(), c.link_begin.end() - 1);
+  std::vector<uint32_t> traced_cursor(c.link_begin.begin(), c.link_begin.end() - 1);
+  std::vector<uint32_t> roulette_cursor(c.roulette_begin);
   for (uint32_t i = 0; i < result.links.size(); ++i) {
     const uint32_t r = result.links[i].receiver;
-    if (probability[i] > 0.0f && r < ne) c.link_order[cursor[r]++] = i;
+    if (r >= ne || !(probability[i] > 0.0f)) continue;
+    c.link_order[probability[i] >= 1.0f ? traced_cursor[r]++ : roulette_cursor[r]++] = i;
   }
   c.trace_probability.resize(c.link_order.size());
-  for (size_t li = 0; li < c.link_order.size(); ++li) c.trace_probability[li] = probability[c.link_order[li]];
+  c.roulette_hazard.assign(c.link_order.size(), 0.0);
+  for (size_t e = 0; e < ne; ++e) {
+    double hazard = 0.0;
+    for (uint32_t li = c.link_begin[e]; li < c.link_begin[e + 1]; ++li) {
+      const float p = std::min(probability[c.link_order[li]], 1.0f);
+      c.trace_probability[li] = p;
+      if (li < c.roulette_begin[e]) continue;
+      hazard += -std::log1p(-double(std::min(p, 1.0f - 1e-7f)));
+      c.roulette_hazard[li] = hazard;
+    }
+  }
   c.receiver_link_count.assign(ne, 0);
   for (const Link& link : result.links)
     if (link.receiver < ne) ++c.receiver_link_count[link.receiver];
@@ -210,6 +232,68 @@ Rgb unoccluded_transfer(const GatherContext& context, const Link& link, const Ve
   return transfer;
 }
 
+// The face of cluster element e holding area fraction u of it: the inverse of its faces' area
+// CDF, as std::upper_bound would find it, but searched from the face a uniform-area guess points
+// to, widening by doubling: a few cache lines per sample instead of log2(faces) scattered ones
+// (a statue's cluster has 10^5 faces; this search was a fifth of the gather's time).
+uint32_t face_at_area_fraction(const ElementHierarchy& h, uint32_t e, float u) {
+  const uint32_t lo = h.first_face[e], hi = lo + h.face_total[e];
+  const double* prefix = h.face_area_prefix.data();
+  const double target = prefix[lo] + double(u) * (prefix[hi] - prefix[lo]);
+  // Bracket [a, b) with prefix[a] <= target < prefix[b] (b = hi: the last face, for round-off).
+  uint32_t a = lo + std::min(hi - lo - 1, uint32_t(double(u) * double(hi - lo))), b;
+  if (prefix[a] <= target) {
+    uint32_t step = 1;
+    b = a + 1;
+    while (b < hi && prefix[b] <= target) a = b, step *= 2, b = std::min(hi, a + step);
+  } else {
+    uint32_t step = 1;
+    b = a;
+    a = b - 1;  // b > lo here: prefix[lo] <= target always
+    while (a > lo && prefix[a] > target) b = a, step *= 2, a = a - lo > step ? a - step : lo;
+  }
+  const uint32_t slot = uint32_t(std::upper_bound(prefix + a + 1, prefix + b, target) - prefix) - 1;
+  return h.face_order[std::min(slot, hi - 1)];
+}
+
+// A point on source element s for a visibility ray from x: uniform by area on a planar element;
+// on a cluster, on a face (by area) whose normal has a positive component toward x, retried a
+// few times (a face turned away is hidden by the cluster itself), as ElementHierarchy::sample_point.
+SurfaceSample source_point(const ElementHierarchy& h, uint32_t s, const Vec3f& facing, Pcg32& rng) {
+  float u0 = rng.next_float();
+  const float u1 = rng.next_float(), u2 = rng.next_float();
+  uint32_t f = kInvalidIndex;
+  for (int attempt = 0; attempt < 4; ++attempt) {
+    f = face_at_area_fraction(h, s, u0);
+    if (h.face_normal[f].dot(facing) > 0.0f) break;
+    u0 += 0.6180339887f;  // golden-ratio rotation: a deterministic re-draw
+    u0 -= std::floor(u0);
+  }
+  const TriangleMesh& mesh = *h.mesh;
+  return SurfaceSample{triangle_point(mesh.corner(f, 0), mesh.corner(f, 1), mesh.corner(f, 2), u1, u2),
+                       h.face_normal[f], f};
+}
+
+// One link re-evaluated at x: its unoccluded transfer times the fraction of k rays from x to
+// points on its source that arrive (no rays when the transfer is zero, or the link is trusted).
+Rgb traced_link_irradiance(const GatherContext& context, const RayScene& rays, const Link& link, const Vec3f& x, const Vec3f& n, int k, const GatherOptions& options, Pcg32& rng,
+                           size_t& visibility_rays, std::span<SurfaceSample> from, std::span<SurfaceSample> to) {
+  const ElementHierarchy& h = context.result->hierarchy;
+  const uint32_t s = link.source;
+  Rgb contribution = unoccluded_transfer(context, link, x, n);
+  if (!(contribution.maxCoeff() > 0.0f) || (options.trust_unoccluded_links && link.visibility >= 1.0f))
+    return contribution;
+  if (is_planar(h.kind[s])) {
+    const std::array<Vec3f, 3>& tri = h.corners[s];
+    sample_triangle(tri[0], tri[1], tri[2], h.face_normal[h.node[s]], h.node[s], rng, to.first(size_t(k)));
+  } else {
+    const Vec3f facing = x - h.centroid[s];
+    for (int i = 0; i < k; ++i) to[i] = source_point(h, s, facing, rng);
+  }
+  visibility_rays += size_t(k);
+  return contribution * unoccluded_fraction(rays, from.first(size_t(k)), to.first(size_t(k)));
+}
+
 }  // namespace
 
 Rgb gather_irradiance(const GatherContext& context, const RayScene& rays, uint32_t t, uint32_t leaf, const Vec3f& x,
@@ -225,38 +309,26 @@ Rgb gather_irradiance(const GatherContext& context, const RayScene& rays, uint32
   const ChannelVectors& folded = context.folded_irradiance[leaf];
   for (int ch = 0; ch < 3; ++ch) irradiance[ch] = n.dot(folded[ch]);
   for (uint32_t r = leaf; r != kInvalidIndex; r = h.parent[r]) {
-    for (uint32_t li = context.link_begin[r], end = context.link_begin[r + 1]; li < end; ++li) {
-      // A roulette link (probability p < 1) is folded; chosen, it adds (traced − solver)/p, so
-      // its expected contribution is the traced one (unbiased) and unchosen it costs nothing.
-      const float probability = context.trace_probability[li];
-      if (probability < 1.0f && !(rng.next_float() < probability)) continue;
+    const uint32_t begin = context.link_begin[r], roulette = context.roulette_begin[r], end = context.link_begin[r + 1];
+    for (uint32_t li = begin; li < roulette; ++li)
+      irradiance += traced_link_irradiance(context, rays, result.links[context.link_order[li]], x, n, k, options, rng,
+                                           visibility_rays, from, to);
+    // Roulette (folded links, each traced with its own probability p < 1): the next chosen
+    // candidate is the first whose cumulative hazard passes base + an exponential variate. Chosen,
+    // a link adds (traced − solver)/p, so its expected contribution is the traced one (unbiased).
+    double base = 0.0;
+    for (uint32_t li = roulette; li < end;) {
+      const double target = base - std::log1p(-double(rng.next_float()));
+      const double* hazard = context.roulette_hazard.data();
+      li = uint32_t(std::upper_bound(hazard + li, hazard + end, target) - hazard);
+      if (li == end) break;
       const Link& link = result.links[context.link_order[li]];
-      const uint32_t s = link.source;
-      Rgb contribution = unoccluded_transfer(context, link, x, n);
-      if (contribution.maxCoeff() > 0.0f && !(options.trust_unoccluded_links && link.visibility >= 1.0f)) {
-        if (link.kind == LinkKind::kPolygon && is_planar(h.kind[s])) {
-          const std::array<Vec3f, 3>& tri = h.corners[s];
-          sample_triangle(tri[0], tri[1], tri[2], h.face_normal[h.node[s]], h.node[s], rng,
-                          std::span<SurfaceSample>(to.data(), size_t(k)));
-        } else {
-          const Vec3f facing = (x - h.centroid[s]).normalized();
-          for (int i = 0; i < k; ++i) {
-            uint32_t face = kInvalidIndex;
-            const float u0 = rng.next_float(), u1 = rng.next_float(), u2 = rng.next_float();
-            const Vec3f p = h.sample_point(s, u0, u1, u2, facing, face);
-            to[i] = SurfaceSample{p, face != kInvalidIndex ? h.face_normal[face] : Vec3f::Zero(), face};
-          }
-        }
-        contribution *= unoccluded_fraction(rays, std::span<const SurfaceSample>(from.data(), size_t(k)),
-                                            std::span<const SurfaceSample>(to.data(), size_t(k)));
-        visibility_rays += size_t(k);
-      }
-      if (probability < 1.0f) {
-        const ChannelVectors solver = solver_link_irradiance(result, link);
-        for (int ch = 0; ch < 3; ++ch) contribution[ch] -= n.dot(solver[ch]);
-        contribution /= probability;
-      }
-      irradiance += contribution;
+      Rgb contribution = traced_link_irradiance(context, rays, link, x, n, k, options, rng, visibility_rays, from, to);
+      const ChannelVectors solver = solver_link_irradiance(result, link);
+      for (int ch = 0; ch < 3; ++ch) contribution[ch] -= n.dot(solver[ch]);
+      irradiance += contribution / context.trace_probability[li];
+      base = hazard[li];
+      ++li;
     }
   }
   return irradiance.cwiseMax(0.0f);

@@ -81,9 +81,17 @@ struct GatherStats {
 struct GatherContext {
   const Scene* scene = nullptr;
   const FcrResult* result = nullptr;
-  std::vector<uint32_t> link_begin;        // per element + 1: traced links of receiver e are [begin[e], begin[e+1])
+  // Per element + 1: the links of receiver e are link_order[link_begin[e] .. link_begin[e+1]),
+  // first the traced ones, then from roulette_begin[e] on the folded roulette candidates.
+  std::vector<uint32_t> link_begin;
+  std::vector<uint32_t> roulette_begin;    // per element
   std::vector<uint32_t> link_order;        // indices into result->links, grouped by receiver
   std::vector<float> trace_probability;    // per entry of link_order: 1 traced, < 1 roulette (folded)
+  // Per roulette entry: the cumulative hazard Σ −ln(1 − p) of its element's candidates up to and
+  // including it, so a pixel draws WHICH candidates it traces by inversion (an exponential
+  // variate per pick) instead of one random number per candidate: the same independent choices
+  // (each with its own p), at O(picks · log n) instead of O(n) per element.
+  std::vector<double> roulette_hazard;
   std::vector<uint32_t> triangle_element;  // per mesh triangle: its deepest materialised element
   std::vector<Rgb> planar_radiosity;       // per element (planar only): max(0, n·P⃗)/A per channel
   // Per element: Σ of the folded links' vector irradiance at the element and all its ancestors
