@@ -6,28 +6,114 @@
 // step s. The result is a binary forest, one tree per edge-connected component.
 #pragma once
 #include <Eigen/Geometry>
+#include <algorithm>
 #include <array>
+#include <cmath>
+#include <cstdint>
 #include <vector>
 
 #include "scene/math.h"
 
 namespace facerad {
 
-// A node's oriented box, 40 bytes instead of Obb's 60: the frame is kept as a unit quaternion
-// and expanded on demand. axes() is THE frame of the box (the extents were measured along exactly
-// these float axes), so contains() is exact with no tolerance for boxes built that way.
+// A unit quaternion in 8 bytes ("smallest three"): the index of its largest component (made
+// positive, q and −q are one rotation) and the other three, each within ±1/√2, on 20 bits as
+// k·(1/√2)/K with |k| <= K = 2^19 − 1 (so 0 is exact: the identity decodes to the identity). The
+// step is 1.35e-6, so the decoded rotation is within ~3e-6 rad of the encoded one; it is
+// re-normalised on decoding, so its matrix is orthonormal to float precision. Default: identity.
+struct PackedRotation {
+  uint64_t bits = 0;
+
+  static constexpr double kRange = 0.70710678118654752440;  // 1/√2
+  static constexpr int64_t kSteps = (int64_t(1) << 19) - 1;
+  static constexpr uint64_t kMask = (uint64_t(1) << 20) - 1;
+
+  PackedRotation() { *this = PackedRotation(Eigen::Quaternionf::Identity()); }
+  explicit PackedRotation(const Eigen::Quaternionf& rotation) {
+    double q[4] = {rotation.x(), rotation.y(), rotation.z(), rotation.w()};
+    int largest = 0;
+    for (int i = 1; i < 4; ++i)
+      if (std::abs(q[i]) > std::abs(q[largest])) largest = i;
+    const double sign = q[largest] < 0 ? -1.0 : 1.0;
+    bits = uint64_t(largest);
+    int shift = 2;
+    for (int i = 0; i < 4; ++i) {
+      if (i == largest) continue;
+      double unit = std::clamp(sign * q[i] / kRange, -1.0, 1.0);
+      bits |= uint64_t(std::llround(unit * double(kSteps)) + kSteps) << shift;
+      shift += 20;
+    }
+  }
+  Eigen::Quaternionf quaternion() const {
+    const int largest = int(bits & 3);
+    double q[4];
+    double sum = 0;
+    int shift = 2;
+    for (int i = 0; i < 4; ++i) {
+      if (i == largest) continue;
+      q[i] = double(int64_t((bits >> shift) & kMask) - kSteps) / double(kSteps) * kRange;
+      sum += q[i] * q[i];
+      shift += 20;
+    }
+    q[largest] = std::sqrt(std::max(0.0, 1.0 - sum));
+    return Eigen::Quaternionf(float(q[3]), float(q[0]), float(q[1]), float(q[2])).normalized();
+  }
+};
+
+// A node's oriented box, 32 bytes instead of Obb's 60: the frame is kept as a packed unit
+// quaternion and expanded on demand. axes() is THE frame of the box (the extents were measured
+// along exactly these decoded float axes), so contains() is exact with no tolerance for boxes
+// built that way.
 struct ClusterBox {
   Vec3f center = Vec3f::Zero();
-  Eigen::Quaternion<float, Eigen::DontAlign> rotation = Eigen::Quaternion<float, Eigen::DontAlign>::Identity();
   Vec3f half_extent = Vec3f::Zero();
+  PackedRotation rotation;
 
-  Mat3f axes() const { return rotation.toRotationMatrix(); }  // columns: the box's three axes
-  void set_axes(const Mat3f& axes) { rotation = Eigen::Quaternionf(axes).normalized(); }
+  Mat3f axes() const { return rotation.quaternion().toRotationMatrix(); }  // columns: the box's three axes
+  void set_axes(const Mat3f& axes) { rotation = PackedRotation(Eigen::Quaternionf(axes).normalized()); }
   Obb full() const { return Obb{center, axes(), half_extent}; }
   bool contains(const Vec3f& p, float tolerance = 0.0f) const { return full().contains(p, tolerance); }
   float volume() const { return 8.0f * half_extent.prod(); }
 };
-static_assert(sizeof(ClusterBox) == 40);
+static_assert(sizeof(ClusterBox) == 32);
+
+// A unit (or zero) normal in 4 bytes: octahedral encoding on 2 x 16 bits (angular error below
+// 1e-4 rad), decoded normalised. Converts to and from Vec3f, so it reads and writes like one.
+struct PackedNormal {
+  static constexpr int16_t kZero = -32768;  // never produced by the encoding (it clamps to ±32767)
+  int16_t u = kZero, v = kZero;
+
+  PackedNormal() = default;
+  template <class Derived>
+  PackedNormal(const Eigen::MatrixBase<Derived>& normal) {  // NOLINT: implicit, reads like a Vec3f
+    Vec3f n = normal.template cast<float>();
+    float l1 = std::abs(n.x()) + std::abs(n.y()) + std::abs(n.z());
+    if (!(l1 > 0.0f) || !std::isfinite(l1)) return;
+    float x = n.x() / l1, y = n.y() / l1;
+    if (n.z() < 0.0f) {  // fold the lower hemisphere over the diagonals
+      float fx = (1.0f - std::abs(y)) * (x >= 0.0f ? 1.0f : -1.0f);
+      float fy = (1.0f - std::abs(x)) * (y >= 0.0f ? 1.0f : -1.0f);
+      x = fx;
+      y = fy;
+    }
+    u = int16_t(std::lround(std::clamp(x, -1.0f, 1.0f) * 32767.0f));
+    v = int16_t(std::lround(std::clamp(y, -1.0f, 1.0f) * 32767.0f));
+  }
+  operator Vec3f() const {  // NOLINT: implicit, reads like a Vec3f
+    if (u == kZero) return Vec3f::Zero();
+    float x = u / 32767.0f, y = v / 32767.0f;
+    float z = 1.0f - std::abs(x) - std::abs(y);
+    if (z < 0.0f) {
+      float fx = (1.0f - std::abs(y)) * (x >= 0.0f ? 1.0f : -1.0f);
+      float fy = (1.0f - std::abs(x)) * (y >= 0.0f ? 1.0f : -1.0f);
+      x = fx;
+      y = fy;
+    }
+    return Vec3f(x, y, z).normalized();
+  }
+  Vec3f vector() const { return *this; }
+};
+static_assert(sizeof(PackedNormal) == 4);
 
 struct ClusterTree {
   uint32_t face_count = 0;
@@ -40,7 +126,7 @@ struct ClusterTree {
   std::vector<float> perimeter;
   std::vector<Vec3f> plane_normal;               // best-fit plane n·x + d = 0, n agrees with mean_normal
   std::vector<float> plane_d;
-  std::vector<Vec3f> mean_normal;                // area-weighted mean face normal (unit, or zero)
+  std::vector<PackedNormal> mean_normal;         // area-weighted mean face normal (unit, or zero; 1e-4 rad)
   std::vector<ClusterBox> obb;                   // in the PCA frame of the fit; encloses all its faces
                                                  // axes() columns: major, middle, normal (= plane_normal)
   std::vector<Aabb> aabb;

@@ -137,7 +137,7 @@ void compute_node_geometry(ClusterTree& tree, const TriangleMesh& mesh, const Cl
   assign_on_huge_pages(tree.area, nodes, 0.0f);
   assign_on_huge_pages(tree.plane_normal, nodes, Vec3f(Vec3f::UnitZ()));
   assign_on_huge_pages(tree.plane_d, nodes, 0.0f);
-  assign_on_huge_pages(tree.mean_normal, nodes, Vec3f(Vec3f::Zero()));
+  assign_on_huge_pages(tree.mean_normal, nodes, PackedNormal());
   assign_on_huge_pages(tree.fit_error, nodes, 0.0f);
   assign_on_huge_pages(tree.obb, nodes);
   assign_on_huge_pages(tree.aabb, nodes);
