@@ -96,8 +96,18 @@ void run(const std::string& name, const TriangleMesh& mesh, const ClusterOptions
       depth_max = std::max(depth_max, depth[i]);
     }
   }
-  std::printf("  tree depth %u (log2 n = %.1f), hierarchy hash %016llx\n", depth_max, std::log2(n),
-              (unsigned long long)hierarchy_hash(tree));
+  // Live merged clusters over the contraction = sums records the contraction's pool held at
+  // once (each formation adds one, each internal child it consumes frees one).
+  size_t live_merged = 0, peak_live_merged = 0;
+  for (size_t i = tree.face_count; i < tree.node_count(); ++i) {
+    ++live_merged;
+    for (uint32_t c : tree.children[i]) live_merged -= tree.is_leaf(c) ? 0 : 1;
+    peak_live_merged = std::max(peak_live_merged, live_merged);
+  }
+  std::printf("  tree depth %u (log2 n = %.1f), hierarchy hash %016llx; at most %zu merged clusters alive at once "
+              "(%.2f n: the sums pool touched %.0f bytes/face)\n",
+              depth_max, std::log2(n), (unsigned long long)hierarchy_hash(tree), peak_live_merged,
+              double(peak_live_merged) / n, double(peak_live_merged) * 160.0 / n);
   if (tightness) {
     Timer t;
     BoxTightness b = measure_box_tightness(tree, mesh, options, 20000);
