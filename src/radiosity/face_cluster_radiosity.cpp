@@ -208,8 +208,10 @@ class FcrSolver {
       if (!isotropic_ && (folded(s) || folded(r))) bound = std::numeric_limits<float>::infinity();
     }
     // A link into a curved receiver that other links light from other sides: its part of the
-    // vector sum may cancel (cancellation_loss); split the receiver while that loss exceeds ε.
-    if (bound <= epsilon && !is_planar(h_.kind[r]) && h_.can_split(r) && cancellation_loss(r) > epsilon &&
+    // vector sum may cancel (cancellation_loss); split the receiver while that loss exceeds
+    // ε / cancellation_split_divisor (face_cluster_radiosity.h: a loss, not a bound).
+    if (bound <= epsilon && !is_planar(h_.kind[r]) && h_.can_split(r) &&
+        cancellation_loss(r) > epsilon / float(options_.cancellation_split_divisor) &&
         !receiver_faces_source(h_, s, r)) {
       d.action = Action::kSplitReceiver;
       return d;

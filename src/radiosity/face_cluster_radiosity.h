@@ -45,6 +45,14 @@ struct FcrOptions {
   // |relative error| of the surface means against the path tracer): 4.7% with 1, 2.4% with 4,
   // 1.6% with 30 (at 8× the solve time).
   double inexact_link_penalty = 8.0;
+  // The receiver-cancellation split compares a curved receiver's cancelled reflected power with
+  // ε / this (face_cluster_radiosity.cpp, decide). The cancelled power is light the receiver's
+  // faces really lose (irradiance from opposite sides summed before max(0, n·Ẽ)), systematic and
+  // carried by every curved element of a statue, not a loose bound like a link's ε: with 1, the
+  // museum's statues came out 33-68% dark. Measured on museum 10k, per-statue mean radiance
+  // against the path tracer (fcr links): 1: −33..−68% (1.0M); 16: −10..−39% (6.0M); 64: −2..−12%
+  // (7.1M). The price is links: splitting a receiver hands every one of its links to each child.
+  double cancellation_split_divisor = 64.0;
   int multigrid_levels = 3;
   int max_rounds = 16;
   // A solve stops when the reflected power changes by less than this fraction between sweeps.

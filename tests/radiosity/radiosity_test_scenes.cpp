@@ -122,6 +122,47 @@ Scene open_room(int subdivisions) {
   return scene;
 }
 
+uint32_t add_surface_mesh(Scene& scene, const std::string& name, const SurfaceMesh& surface, uint32_t material) {
+  TriangleMesh& mesh = scene.mesh;
+  const uint32_t object = uint32_t(scene.objects.size());
+  const uint32_t base = uint32_t(mesh.positions.size());
+  mesh.positions.insert(mesh.positions.end(), surface.positions.begin(), surface.positions.end());
+  SceneObject info;
+  info.name = name;
+  info.source = "generated";
+  info.first_triangle = uint32_t(mesh.triangle_count());
+  for (size_t t = 0; t < surface.triangle_count(); ++t) {
+    for (int k = 0; k < 3; ++k) mesh.indices.push_back(base + surface.indices[3 * t + k]);
+    mesh.material.push_back(material);
+    mesh.object.push_back(object);
+    mesh.source_face.push_back(uint32_t(t));
+  }
+  info.triangle_count = uint32_t(surface.triangle_count());
+  scene.objects.push_back(info);
+  return object;
+}
+
+Scene furnace_room_with_knot(float reflectance, float emission_radiance, int wall_subdivisions, size_t knot_triangles) {
+  Scene scene = furnace_cube(reflectance, emission_radiance, wall_subdivisions);
+  scene.path = "generated:furnace-room-with-knot";
+  for (uint32_t t = 0; t < scene.mesh.triangle_count(); ++t) scene.mesh.material[t] = 0;
+  scene.materials[0].name = "room";
+  // The cube is scaled to 4 m so the knot (about 1 m across) floats well clear of the walls.
+  for (Vec3f& p : scene.mesh.positions) p *= 4.0f;
+  const uint32_t statue = add_material(scene, "statue", Rgb::Constant(reflectance), Rgb::Constant(emission_radiance));
+  // The museum's trefoil scaled by 1.5: its strands come no closer than 0.32 m and bend with a
+  // radius of at least 0.28 m (museum_scene.cpp), so the 0.105 m tube cannot touch itself.
+  TubeKnotShape knot;
+  knot.major_radius_m = 0.39f;
+  knot.knot_radius_m = 0.195f;
+  knot.tube_radius_m = 0.105f;
+  const std::array<int, 2> segments = tube_segments_for(knot, knot_triangles);
+  SurfaceMesh mesh = make_tube_knot(knot, segments[0], segments[1]);
+  scale_and_translate(mesh, Vec3f::Ones(), Vec3f(2.0f, 2.0f, 2.0f));
+  add_surface_mesh(scene, "statue", mesh, statue);
+  return scene;
+}
+
 Scene cornell_box() { return load_scene(source_dir() / "scenes" / "cornell-box" / "cornell-box.json"); }
 
 std::vector<Rgb> object_mean_radiance(const Scene& scene, const RadiositySolution& solution) {

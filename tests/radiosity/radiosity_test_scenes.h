@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "radiosity/radiosity_solution.h"
+#include "scene/procedural_mesh.h"
 #include "scene/ray_scene.h"
 #include "scene/scene.h"
 
@@ -42,6 +43,16 @@ Scene perpendicular_unit_squares(int subdivisions);
 // (ρ 0.8), a light 0.5 × 0.5 at z = 1 facing down (Le 1, ρ 0.3). Every face reflects (ρ > 0), so
 // each face's irradiance is recoverable from its radiosity: H = (B − Eᵉ)/ρ.
 Scene open_room(int subdivisions);
+
+// Adds a closed, outward-facing mesh as a new object of material `material`. Returns its index.
+uint32_t add_surface_mesh(Scene& scene, const std::string& name, const SurfaceMesh& mesh, uint32_t material);
+
+// The museum's problem in miniature: a closed 4 m cube room (walls gridded n×n, fronts inward) of
+// material "room" with a closed (2, 3) trefoil knot "statue" (about knot_triangles, tube 0.105 m)
+// floating at its centre, of material "statue". Every front has ρ = reflectance and Le =
+// emission_radiance: a furnace (B = π·Le/(1 − ρ) everywhere) whose statue receives light from every
+// direction and also sees itself, as the museum's statues do.
+Scene furnace_room_with_knot(float reflectance, float emission_radiance, int wall_subdivisions, size_t knot_triangles);
 
 // scenes/cornell-box/cornell-box.json through load_scene.
 Scene cornell_box();
