@@ -91,7 +91,7 @@ DualGraph build_dual_graph(const TriangleMesh& mesh, const MeshTopology& topolog
     size_t conflicts = 0;
     for (uint32_t t = r.begin(); t != r.end(); ++t) {
       uint32_t first = graph.first_edge[t];
-      emit(t, &graph.faces[first], &graph.length[first], conflicts);
+      emit(t, graph.faces.data() + first, graph.length.data() + first, conflicts);  // [first] is UB when empty
     }
     conflicts_total += conflicts;
   });

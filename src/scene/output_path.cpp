@@ -72,8 +72,11 @@ std::vector<fs::path> scene_input_files(const Scene& scene) {
   for (const SceneObject& object : scene.objects)
     if (!object.source.empty()) files.emplace_back(object.source);
   const size_t sources = files.size();
-  for (size_t i = 0; i < sources; ++i)
-    if (has_obj_extension(files[i])) append_mtl_libraries(files[i], files);
+  for (size_t i = 0; i < sources; ++i) {
+    // A copy: appending to `files` may reallocate it under a reference to files[i].
+    const fs::path obj = files[i];
+    if (has_obj_extension(obj)) append_mtl_libraries(obj, files);
+  }
   std::sort(files.begin(), files.end());
   files.erase(std::unique(files.begin(), files.end()), files.end());
   return files;
