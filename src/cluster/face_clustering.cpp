@@ -162,6 +162,36 @@ float edge_cost_now(const ClusterState& st, const LiveEdge& e, double inverse_mo
   return sanitize(c.total);
 }
 
+// A lower bound of λ_min(Z) for a cluster's quadric, without an eigen-solve: Newton's method on
+// the characteristic polynomial p(λ) = det(λI − Z) = λ³ − tλ² + sλ − d from λ = 0. Z is
+// positive semi-definite, so λ_min >= 0, and on (−∞, λ_min] p is increasing and concave (its
+// inflection is at t/3 >= λ_min): every Newton iterate from the left stays at or below λ_min,
+// converging quadratically to a simple root (linearly to a double one; any iterate is still a
+// bound). Rounding can overshoot by ~1e-16·|Z|, far inside merge_cost_lower_bound's absolute
+// margin (1e-10 model units² on Efit, while |Z|/area <= ~1 in model units). The greedy order
+// does not depend on how tight the bound is, only the number of deferred evaluations does.
+double min_eigenvalue_lower_bound(const ClusterQuadric& q) {
+  if (!(q.area > 0.0)) return 0.0;
+  const double* a = q.second_moment.m;  // xx, xy, xz, yy, yz, zz
+  const double inv = 1.0 / q.area;
+  const double bx = q.first_moment[0], by = q.first_moment[1], bz = q.first_moment[2];
+  const double z00 = a[0] - bx * bx * inv, z01 = a[1] - bx * by * inv, z02 = a[2] - bx * bz * inv;
+  const double z11 = a[3] - by * by * inv, z12 = a[4] - by * bz * inv, z22 = a[5] - bz * bz * inv;
+  const double t = z00 + z11 + z22;
+  const double s = z00 * z11 - z01 * z01 + z00 * z22 - z02 * z02 + z11 * z22 - z12 * z12;
+  const double d = z00 * (z11 * z22 - z12 * z12) - z01 * (z01 * z22 - z12 * z02) + z02 * (z01 * z12 - z11 * z02);
+  double lambda = 0.0;
+  for (int k = 0; k < 12; ++k) {
+    const double p = ((lambda - t) * lambda + s) * lambda - d;
+    const double slope = (3.0 * lambda - 2.0 * t) * lambda + s;
+    if (!(p < 0.0) || !(slope > 0.0)) break;  // at (or past, by round-off) the root
+    const double step = -p / slope;
+    lambda += step;
+    if (step <= 1e-13 * lambda) break;
+  }
+  return std::max(0.0, lambda);
+}
+
 // The heap key of a deferred edge: the lower bound as a float below it (NaN: −∞, still a bound).
 float sanitize_bound(double bound) {
   return bound == bound ? float_below(bound) + 0.0f : -std::numeric_limits<float>::infinity();
@@ -270,9 +300,9 @@ void run_contraction(ClusterTree& tree, ClusterState& st, const ClusterOptions& 
   tree.children[node] = {node_a, node_b};
   tree.cost[node] = float(edge_cost);
   tree.perimeter[node] = float(a.perimeter * frame.scale);
-  // λ_min of the merged cluster for the lower bounds; the plane, normal and frame of the node
+  // A bound of λ_min of the merged cluster for the lower bounds; the plane, normal and frame of the node
   // wait for the parallel pass after contraction (node_geometry.h), off this sequential loop.
-  st.floors[sa].fit_floor = float_below(fit_plane(a.quadric, false).min_eigenvalue);
+  st.floors[sa].fit_floor = float_below(min_eigenvalue_lower_bound(a.quadric));
 
   // New costs for every edge around the merged cluster: computed now, or (defer) only bounded
   // from below, the real cost waiting until the bound surfaces in the heap.
