@@ -26,3 +26,8 @@ for display in gather smooth flat; do
     --gather-rays 4 "${common[@]}" --preview "$out/cornell-$display.png"
 done
 echo "wrote $out/cornell-{pathtraced,gather,smooth,flat}.png"
+# Each display against the path-traced reference (whole image, so the emitter's own pixels weigh
+# in; tests/render/test_gather.cpp also measures away from the emitter).
+for display in gather smooth flat; do
+  echo "$display vs path-traced: $("$facerad" compare "$work/$display.exr" "$work/pathtraced.exr" | tr '\n' ' ')"
+done

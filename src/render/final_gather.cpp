@@ -1,5 +1,6 @@
 #include "render/final_gather.h"
 
+#include <tbb/blocked_range.h>
 #include <tbb/blocked_range2d.h>
 #include <tbb/parallel_for.h>
 
@@ -90,17 +91,33 @@ GatherContext make_gather_context(const Scene& scene, const FcrResult& result, c
   std::vector<float> probability(result.links.size(), 1.0f);
   c.folded_irradiance.assign(ne, zero_channel_vectors());
   if (share > 0.0f) {
-    for (size_t i = 0; i < result.links.size(); ++i) {
-      const Link& link = result.links[i];
-      const uint32_t r = link.receiver;
-      if (r >= ne || link.source >= ne) continue;
-      const ChannelVectors e = solver_link_irradiance(result, link);
-      const float total = have_totals ? irradiance_strength(h, r, result.irradiance[r]) : 0.0f;
-      const float strength = irradiance_strength(h, r, e);
-      if (strength >= share * total && total > 0.0f) continue;
-      // Folded; a roulette candidate (traced with probability ∝ its strength) when enabled.
-      probability[i] = options.roulette_share > 0.0f && total > 0.0f ? strength / (roulette * total) : 0.0f;
-      for (int ch = 0; ch < 3; ++ch) c.folded_irradiance[r][ch] += e[ch];
+    auto split_links = [&](size_t begin, size_t end) {
+      for (size_t i = begin; i < end; ++i) {
+        const Link& link = result.links[i];
+        const uint32_t r = link.receiver;
+        if (r >= ne || link.source >= ne) continue;
+        const ChannelVectors e = solver_link_irradiance(result, link);
+        const float total = have_totals ? irradiance_strength(h, r, result.irradiance[r]) : 0.0f;
+        const float strength = irradiance_strength(h, r, e);
+        if (strength >= share * total && total > 0.0f) continue;
+        // Folded; a roulette candidate (traced with probability ∝ its strength) when enabled.
+        probability[i] = options.roulette_share > 0.0f && total > 0.0f ? strength / (roulette * total) : 0.0f;
+        for (int ch = 0; ch < 3; ++ch) c.folded_irradiance[r][ch] += e[ch];
+      }
+    };
+    // The solver's links come sorted by receiver: in parallel over whole receivers' runs, so no
+    // two threads add to one folded vector (3.8M links on the museum 1M took 1.6 s alone).
+    const auto by_receiver = [](const Link& a, const Link& b) { return a.receiver < b.receiver; };
+    if (std::is_sorted(result.links.begin(), result.links.end(), by_receiver)) {
+      std::vector<uint32_t> run_begin;
+      for (size_t i = 0; i < result.links.size(); ++i)
+        if (i == 0 || result.links[i].receiver != result.links[i - 1].receiver) run_begin.push_back(uint32_t(i));
+      run_begin.push_back(uint32_t(result.links.size()));
+      tbb::parallel_for(tbb::blocked_range<size_t>(0, run_begin.size() - 1), [&](const tbb::blocked_range<size_t>& b) {
+        split_links(run_begin[b.begin()], run_begin[b.end()]);
+      });
+    } else {
+      split_links(0, result.links.size());
     }
     // Push: ids grow from parent to child, so one forward sweep sums every chain.
     for (uint32_t e = 0; e < ne; ++e) {
