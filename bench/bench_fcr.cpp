@@ -68,6 +68,17 @@ void print_census(const Scene& scene, const FcrResult& r) {
   for (const auto& [name, c] : by_object)
     std::printf("    %-14s %8zu %8zu %8zu %8zu   as source %8zu\n", name.c_str(), c[0], c[1], c[2], c[3],
                 source_object[name]);
+  // Area-weighted mean radiosity (luminance) per object: what a change of the oracle does to the
+  // picture, object by object.
+  std::map<std::string, std::pair<double, double>> radiosity;  // object -> (Σ A·B, Σ A)
+  for (size_t f = 0; f < scene.mesh.triangle_count(); ++f) {
+    auto& [ab, a] = radiosity[scene.objects[scene.mesh.object[f]].name];
+    ab += double(h.face_area_m2[f]) * luminance(r.solution.radiosity[f]);
+    a += double(h.face_area_m2[f]);
+  }
+  std::printf("  mean radiosity B per object (W/m², luminance):");
+  for (const auto& [name, v] : radiosity) std::printf(" %s %.4g", name.c_str(), v.second > 0 ? v.first / v.second : 0.0);
+  std::printf("\n");
   std::map<std::pair<int, int>, size_t> elements;  // (kind, depth)
   std::map<std::string, std::array<size_t, 4>> elements_by_object;
   for (size_t e = 0; e < n; ++e) {

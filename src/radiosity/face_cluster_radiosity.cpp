@@ -3,6 +3,7 @@
 #include <tbb/blocked_range.h>
 #include <tbb/combinable.h>
 #include <tbb/parallel_for.h>
+#include <tbb/parallel_sort.h>
 
 #include <algorithm>
 #include <array>
@@ -245,6 +246,10 @@ class FcrSolver {
   std::vector<Link> links_;    // links that carry light (gathered)
   std::vector<Link> dormant_;  // accepted links that carry nothing at present (V = 0 or facing away)
   std::vector<Link> previous_;  // links_ + dormant_ of the last round, while refining
+  // refine()'s work lists, kept between rounds (see there).
+  std::vector<Candidate> candidates_, next_candidates_;
+  std::vector<Decision> decisions_;
+  std::vector<Link> accepted_;
   std::vector<uint32_t> receiver_starts_;  // CSR over links_ grouped by receiver
   std::vector<ChannelVectors> gathered_, total_, power_;
   // S = Σ B_f A_f per element (W): what an isotropic cluster radiates. Kept only for the isotropic
@@ -259,23 +264,29 @@ class FcrSolver {
 };
 
 bool FcrSolver::refine(float epsilon, bool first, RoundRecord& record) {
-  std::vector<Candidate> candidates;
+  // The round's work lists are members reused from round to round: at millions of links, fresh
+  // vectors each round cost more in first-touch page faults than the decisions themselves
+  // (museum 30k: 21% of the run in the kernel's page-fault path).
+  std::vector<Candidate>& candidates = candidates_;
+  std::vector<Candidate>& next = next_candidates_;
+  std::vector<Decision>& decisions = decisions_;
+  std::vector<Link>& accepted = accepted_;
+  candidates.clear();
   if (first) {
     candidates.push_back({0, 0, kInvalidIndex});
   } else {
-    previous_ = links_;
+    previous_.swap(links_);  // links_ is rebuilt from `accepted` below
     previous_.insert(previous_.end(), dormant_.begin(), dormant_.end());
-    candidates.reserve(previous_.size());
-    for (size_t i = 0; i < previous_.size(); ++i)
-      candidates.push_back({previous_[i].source, previous_[i].receiver, uint32_t(i)});
+    candidates.resize(previous_.size());
+    tbb::parallel_for(size_t(0), previous_.size(), [&](size_t i) {
+      candidates[i] = {previous_[i].source, previous_[i].receiver, uint32_t(i)};
+    });
   }
-  std::vector<Link> accepted;
-  accepted.reserve(links_.size());
+  accepted.clear();
+  accepted.reserve(previous_.size());
   bool refined = false;
-  std::vector<Decision> decisions;
-  std::vector<Candidate> next;
   while (!candidates.empty()) {
-    decisions.assign(candidates.size(), Decision{});
+    decisions.resize(candidates.size());  // every entry is overwritten by decide()
     tbb::combinable<size_t> rays_cast([] { return size_t(0); });
     tbb::parallel_for(tbb::blocked_range<size_t>(0, candidates.size(), 64), [&](const tbb::blocked_range<size_t>& range) {
       size_t& local = rays_cast.local();
@@ -322,7 +333,7 @@ bool FcrSolver::refine(float epsilon, bool first, RoundRecord& record) {
     candidates.swap(next);
     check_link_budget(options_.memory_budget, previous_.size() + accepted.size() + candidates.size(), h_.element_count());
   }
-  std::sort(accepted.begin(), accepted.end(), [](const Link& a, const Link& b) {
+  tbb::parallel_sort(accepted.begin(), accepted.end(), [](const Link& a, const Link& b) {
     return a.receiver != b.receiver ? a.receiver < b.receiver : a.source < b.source;
   });
   links_.clear();

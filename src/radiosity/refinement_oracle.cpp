@@ -78,7 +78,11 @@ float link_power_bound(const ElementHierarchy& h, uint32_t source, uint32_t rece
 
 float self_link_power_bound(const ElementHierarchy& h, uint32_t e, float radiosity, float reflectance) {
   if (is_planar(h.kind[e]) || h.cone[e].cos_half_angle >= 1.0f) return 0.0f;
-  return reflectance * radiosity * h.moments[e].area_m2;
+  // F_ee ≤ sin²(2α) for a normal cone of half-angle α ≤ 45° (see the header), 1 beyond.
+  const float c = std::clamp(h.cone[e].cos_half_angle, -1.0f, 1.0f);
+  const float cos_2alpha = 2.0f * c * c - 1.0f;
+  const float form_factor_bound = c >= 0.70710678f ? 1.0f - cos_2alpha * cos_2alpha : 1.0f;
+  return reflectance * radiosity * h.moments[e].area_m2 * form_factor_bound;
 }
 
 SplitChoice choose_split(const ElementHierarchy& h, uint32_t source, uint32_t receiver) {
