@@ -59,9 +59,11 @@ float link_power_bound(const ElementHierarchy& h, uint32_t source, uint32_t rece
 
 // Upper bound on the reflected power that the faces of e exchange among themselves (W,
 // luminance): the light leaving e is at most B̂_e · A_e, and ρ_e of what lands back on e shows
-// again, so ρ_e · B̂_e · A_e bounds what the self-link stands for (form factor F_ee ≤ 1). Zero
-// when e cannot see itself: a planar element, or a cluster whose normals are all parallel (a ray
-// leaving one such face's front, n·d > 0, cannot reach another's front, which needs n·d < 0).
+// again, so ρ_e · B̂_e · A_e · F̂ bounds what the self-link stands for, F̂ a bound of the form
+// factor F_ee. With every normal within α of the cone axis, two normals differ by at most 2α, so
+// light leaving face i (n_i·d > 0) reaches the front of face j (n_j·d < 0) only along directions
+// within 2α of i's plane: a cosine-weighted fraction sin²(2α) of i's hemisphere. F̂ = sin²(2α)
+// for α ≤ 45°, 1 beyond; zero for a planar element or parallel normals (α = 0).
 // The solver splits a self-link into its children's pairs only while this exceeds ε; below it
 // the self-link is kept dormant (re-examined at the next, smaller ε) instead of recursing to
 // every leaf of the cluster — which made the touched hierarchy grow with the tessellation
