@@ -62,6 +62,8 @@ class FcrSolver {
     scalar_power_.resize(n, Rgb::Zero());
     arriving_.resize(n, 0.0f);
     arriving_total_.resize(n, 0.0f);
+    ambient_.resize(n, Rgb::Zero());
+    ambient_total_.resize(n, Rgb::Zero());
     estimate_.resize(n, 0.0f);
     for (size_t e = old; e < n; ++e) {
       const uint32_t p = h_.parent[e];
@@ -70,7 +72,8 @@ class FcrSolver {
       if (p != kInvalidIndex && p < old) {
         total_[e] = total_[p];
         arriving_total_[e] = arriving_total_[p];
-        estimate_[e] = frontier_estimate(uint32_t(e), total_[e]);
+        ambient_total_[e] = ambient_total_[p];
+        estimate_[e] = frontier_estimate(uint32_t(e), total_[e], ambient_total_[e]);
       }
     }
   }
@@ -82,14 +85,14 @@ class FcrSolver {
 
   // B̂ of a frontier element: its emission plus ρ times an upper bound of its faces' irradiance
   // (|Ẽ| for a cluster, max(0, n·Ẽ) for a planar element), area-averaged, luminance.
-  float frontier_estimate(uint32_t e, const ChannelVectors& irradiance) const {
+  float frontier_estimate(uint32_t e, const ChannelVectors& irradiance, const Rgb& ambient) const {
     const ElementMoments& m = h_.moments[e];
     if (!(m.area_m2 > 0)) return 0.0f;
     float reflected = 0;
     const bool planar = is_planar(h_.kind[e]);
     const Vec3f n = planar ? h_.face_normal[h_.node[e]] : Vec3f::Zero();
     for (int c = 0; c < 3; ++c) {
-      const float e_c = planar ? std::max(0.0f, n.dot(irradiance[c])) : irradiance[c].norm();
+      const float e_c = (planar ? std::max(0.0f, n.dot(irradiance[c])) : irradiance[c].norm()) + ambient[c];
       reflected += kLuminance[c] * m.reflectance_area[c] * e_c;
     }
     return (luminance(m.emitted_power_w) + reflected) / m.area_m2;
@@ -210,7 +213,7 @@ class FcrSolver {
     }
     // A link into a curved receiver that other links light from other sides: its part of the
     // vector sum may cancel (cancellation_loss); split the receiver while that loss exceeds
-    // ε / cancellation_split_divisor (face_cluster_radiosity.h: a loss, not a bound).
+    // ε / cancellation_split_divisor (face_cluster_radiosity.h).
     if (bound <= epsilon && !is_planar(h_.kind[r]) && h_.can_split(r) &&
         cancellation_loss(r) > epsilon / float(options_.cancellation_split_divisor) &&
         !receiver_faces_source(h_, s, r)) {
@@ -259,6 +262,14 @@ class FcrSolver {
   // that pushed down the hierarchy like Ẽ. Against |Ẽ| it measures the irradiance the vector sum
   // cancels (cancellation_loss).
   std::vector<float> arriving_, arriving_total_;
+  // The cancelled irradiance's isotropic remainder (W/m², per channel): at a non-planar receiver
+  // (Σ_links |Ẽ_link| − |Σ_links Ẽ_link|)/4, pushed down like Ẽ and added to every face's
+  // max(0, n·Ẽ). Why /4: a face of normal n gets max(0, n·v) from a link of vector v, whose mean
+  // over the directions n of a sphere is |v|/4; the vector sum gives |Σv|/4 instead. The remainder
+  // restores exactly the missing mean for a sphere (a uniform field: Ẽ = 0, every face π·L; two
+  // opposite lamps: Ẽ = 0, mean E/2) and is 0 for links that all come from one direction. What
+  // it cannot restore (which face gets the light) is the cancellation split's job.
+  std::vector<Rgb> ambient_, ambient_total_;
   std::vector<float> estimate_;
   size_t rays_total_ = 0;
 };
@@ -374,27 +385,30 @@ void FcrSolver::pull(double& reflected_power) {
       continue;
     }
     const ChannelVectors& irradiance = total_[e];
+    const Rgb& ambient = ambient_total_[e];
     if (is_planar(h_.kind[e])) {
       const Vec3f& n = h_.face_normal[h_.node[e]];
       for (int ch = 0; ch < 3; ++ch) {
-        const float reflected = m.reflectance_area[ch] * std::max(0.0f, n.dot(irradiance[ch]));
+        const float reflected = m.reflectance_area[ch] * (std::max(0.0f, n.dot(irradiance[ch])) + ambient[ch]);
         power_[e][ch] = m.emitted_power_vector[ch] + reflected * n;
         if (isotropic_) scalar_power_[e][ch] = m.emitted_power_w[ch] + reflected;
         reflected_power += kLuminance[ch] * reflected;
       }
     } else {
       for (int ch = 0; ch < 3; ++ch) {
-        power_[e][ch] = m.emitted_power_vector[ch] + m.reflectance_moment[ch] * irradiance[ch];
+        power_[e][ch] = m.emitted_power_vector[ch] + m.reflectance_moment[ch] * irradiance[ch] +
+                        ambient[ch] * m.reflectance_vector_area[ch];
         if (!isotropic_) {
-          reflected_power += kLuminance[ch] * m.reflectance_vector_area[ch].dot(irradiance[ch]);
+          reflected_power += kLuminance[ch] * (m.reflectance_vector_area[ch].dot(irradiance[ch]) +
+                                               ambient[ch] * m.reflectance_area[ch]);
           continue;
         }
-        const float reflected = frontier_reflected_power(m, ch, irradiance[ch]);
+        const float reflected = frontier_reflected_power(m, ch, irradiance[ch]) + ambient[ch] * m.reflectance_area[ch];
         scalar_power_[e][ch] = m.emitted_power_w[ch] + reflected;
         reflected_power += kLuminance[ch] * reflected;
       }
     }
-    estimate_[e] = frontier_estimate(e, irradiance);
+    estimate_[e] = frontier_estimate(e, irradiance, ambient);
   }
 }
 
@@ -407,6 +421,7 @@ size_t FcrSolver::solve(double& reflected_power) {
     tbb::parallel_for(size_t(0), n, [&](size_t e) {
       gathered_[e] = zero_channel_vectors();
       arriving_[e] = 0.0f;
+      ambient_[e] = Rgb::Zero();
     });
     const size_t groups = receiver_starts_.size() - 1;
     tbb::parallel_for(tbb::blocked_range<size_t>(0, groups, 16), [&](const tbb::blocked_range<size_t>& range) {
@@ -416,6 +431,7 @@ size_t FcrSolver::solve(double& reflected_power) {
         const uint32_t r = links_[lo].receiver;
         const bool planar = is_planar(h_.kind[r]);
         float arriving = 0;
+        Rgb magnitudes = Rgb::Zero();
         for (uint32_t i = lo; i < hi; ++i) {
           const Link& link = links_[i];
           const uint32_t s = link.source;
@@ -427,10 +443,16 @@ size_t FcrSolver::solve(double& reflected_power) {
             gather_link(link, power_[s], h_.moments[s].area_m2, normal, one);
           for (int c = 0; c < 3; ++c) sum[c] += one[c];
           if (!planar)
-            for (int c = 0; c < 3; ++c) arriving += kLuminance[c] * one[c].norm();
+            for (int c = 0; c < 3; ++c) {
+              const float magnitude = one[c].norm();
+              magnitudes[c] += magnitude;
+              arriving += kLuminance[c] * magnitude;
+            }
         }
         gathered_[r] = sum;
         arriving_[r] = arriving;
+        if (!planar)
+          for (int c = 0; c < 3; ++c) ambient_[r][c] = 0.25f * std::max(0.0f, magnitudes[c] - sum[c].norm());
       }
     });
     // Push: ids grow from parent to child.
@@ -438,9 +460,11 @@ size_t FcrSolver::solve(double& reflected_power) {
       const uint32_t p = h_.parent[e];
       total_[e] = gathered_[e];
       arriving_total_[e] = arriving_[e];
+      ambient_total_[e] = ambient_[e];
       if (p != kInvalidIndex) {
         for (int c = 0; c < 3; ++c) total_[e][c] += total_[p][c];
         arriving_total_[e] += arriving_total_[p];
+        ambient_total_[e] += ambient_total_[p];
       }
     }
     pull(reflected_power);
@@ -464,10 +488,11 @@ void FcrSolver::final_push(RadiositySolution& solution) const {
   const size_t nf = scene_.mesh.triangle_count();
   solution.radiosity.assign(nf, Rgb::Zero());
   solution.radiosity_back.assign(nf, Rgb::Zero());
-  auto face_radiosity = [&](uint32_t f, const ChannelVectors& irradiance) {
+  auto face_radiosity = [&](uint32_t f, uint32_t e) {
     Rgb b = h_.face_emitted_radiosity[f];
     const Vec3f& n = h_.face_normal[f];
-    for (int c = 0; c < 3; ++c) b[c] += h_.face_reflectance[f][c] * std::max(0.0f, n.dot(irradiance[c]));
+    for (int c = 0; c < 3; ++c)
+      b[c] += h_.face_reflectance[f][c] * (std::max(0.0f, n.dot(total_[e][c])) + ambient_total_[e][c]);
     return b;
   };
   std::vector<uint32_t> outputs;
@@ -481,13 +506,13 @@ void FcrSolver::final_push(RadiositySolution& solution) const {
       const uint32_t lo = h_.first_face[e], hi = lo + h_.face_total[e];
       tbb::parallel_for(lo, hi, [&](uint32_t slot) {
         const uint32_t f = h_.face_order[slot];
-        solution.radiosity[f] = face_radiosity(f, total_[e]);
+        solution.radiosity[f] = face_radiosity(f, e);
       });
       return;
     }
     const uint32_t f = h_.node[e];
     if (!h_.has_children(e)) {
-      solution.radiosity[f] = face_radiosity(f, total_[e]);
+      solution.radiosity[f] = face_radiosity(f, e);
       return;
     }
     // Area-weighted mean over the leaf sub-triangles.
@@ -503,10 +528,10 @@ void FcrSolver::final_push(RadiositySolution& solution) const {
         continue;
       }
       const float a = h_.moments[x].area_m2;
-      sum += a * face_radiosity(f, total_[x]);
+      sum += a * face_radiosity(f, x);
       area += a;
     }
-    solution.radiosity[f] = area > 0 ? Rgb(sum / float(area)) : face_radiosity(f, total_[e]);
+    solution.radiosity[f] = area > 0 ? Rgb(sum / float(area)) : face_radiosity(f, e);
   });
 }
 
@@ -585,6 +610,7 @@ FcrResult FcrSolver::run() {
 
   result.links = links_;
   result.irradiance = total_;
+  result.ambient_irradiance = ambient_total_;
   result.power = power_;
   result.hierarchy = std::move(h_);
   return result;

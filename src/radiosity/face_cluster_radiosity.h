@@ -46,13 +46,18 @@ struct FcrOptions {
   // 1.6% with 30 (at 8× the solve time).
   double inexact_link_penalty = 8.0;
   // The receiver-cancellation split compares a curved receiver's cancelled reflected power with
-  // ε / this (face_cluster_radiosity.cpp, decide). The cancelled power is light the receiver's
-  // faces really lose (irradiance from opposite sides summed before max(0, n·Ẽ)), systematic and
-  // carried by every curved element of a statue, not a loose bound like a link's ε: with 1, the
-  // museum's statues came out 33-68% dark. Measured on museum 10k, per-statue mean radiance
-  // against the path tracer (fcr links): 1: −33..−68% (1.0M); 16: −10..−39% (6.0M); 64: −2..−12%
-  // (7.1M). The price is links: splitting a receiver hands every one of its links to each child.
-  double cancellation_split_divisor = 64.0;
+  // ε / this (face_cluster_radiosity.cpp, decide). Irradiance from opposite sides cancels in Ẽ
+  // before any face clamps max(0, n·Ẽ); since the solver adds the cancelled part back as an
+  // isotropic remainder (Σ|Ẽ_link| − |ΣẼ_link|)/4 on every face (exact in the mean for a sphere),
+  // what the split still fixes is which faces get that light, an error of either sign, so ε itself
+  // is the consistent threshold. Measured on museum 10k, per-object mean radiance against the path
+  // tracer (4000 points per object, SE 1-1.6%), fcr links / solve (idle machine):
+  //   no remainder, 1:  statues −33..−69%, room −5%          (1.7M links)
+  //   no remainder, 64: statues −2..−12%, room −5..−6%, pedestals −16%   (7.1M links)
+  //   remainder, 1:     statues −8.7..+7.1%, room +2.3..+8.3%, pedestals −8%  (1.74M links, 7 s)
+  //   remainder, 64:    statues −3.5..+8.4%, room −0.8..+3.0%, pedestals −10% (7.07M links, 49 s)
+  // Knot in a furnace room (test_fcr_curved_receiver): −43% / −8.4% / −6.1% / −6.0%.
+  double cancellation_split_divisor = 1.0;
   int multigrid_levels = 3;
   int max_rounds = 16;
   // A solve stops when the reflected power changes by less than this fraction between sweeps.
@@ -70,6 +75,14 @@ struct FcrResult {
   ElementHierarchy hierarchy;
   std::vector<Link> links;          // the final links, sorted by receiver
   std::vector<ChannelVectors> irradiance;  // per element: total (pushed) Ẽ at the end
+  // per element: the isotropic remainder of cancelled irradiance (W/m², pushed), added to every
+  // face's max(0, n·Ẽ): a face's irradiance is max(0, n·irradiance) + ambient_irradiance.
+  std::vector<Rgb> ambient_irradiance;
+  // What a face of element e (normal n, reflectance per channel) receives, channel c (W/m²).
+  float face_irradiance(uint32_t e, const Vec3f& n, int c) const {
+    const float ambient = e < ambient_irradiance.size() ? ambient_irradiance[e][c] : 0.0f;
+    return std::max(0.0f, n.dot(irradiance[e][c])) + ambient;
+  }
   std::vector<ChannelVectors> power;       // per element: P⃗ at the end
 };
 

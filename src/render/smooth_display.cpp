@@ -95,7 +95,7 @@ void add_element_cells(LeafBuilder& builder, const FcrResult& result, uint32_t t
   }
   Rgb b = h.face_emitted_radiosity[t];
   for (int ch = 0; ch < 3; ++ch)
-    b[ch] += h.face_reflectance[t][ch] * std::max(0.0f, h.face_normal[t].dot(result.irradiance[e][ch]));
+    b[ch] += h.face_reflectance[t][ch] * result.face_irradiance(e, h.face_normal[t], ch);
   builder.set_leaf(cell, t, level, c, b);
 }
 

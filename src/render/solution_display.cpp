@@ -46,7 +46,7 @@ Image render_flat_elements(const Scene& scene, const RayScene& rays, const Camer
     Rgb b = h.face_emitted_radiosity[t];
     if (leaf != kInvalidIndex)
       for (int c = 0; c < 3; ++c)
-        b[c] += h.face_reflectance[t][c] * std::max(0.0f, h.face_normal[t].dot(result.irradiance[leaf][c]));
+        b[c] += h.face_reflectance[t][c] * result.face_irradiance(leaf, h.face_normal[t], c);
     return Rgb(b / kPi);
   }, twin);
 }
