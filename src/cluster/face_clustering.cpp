@@ -11,6 +11,7 @@
 
 #include <cassert>
 #include <cmath>
+#include <limits>
 #include <ctime>
 
 namespace facerad {
@@ -464,7 +465,9 @@ ClusterTree contract_dual_graph(const TriangleMesh& mesh, const MeshTopology& to
         le.cost = edge_cost_now(st, le, inverse_model_area, options);
         le.cost_deferred = 0;
         ++stats.cost_evaluations;
-        assert(key <= le.cost);
+        // The bound and the cost are summed in different orders and rounded to float: the bound
+        // may exceed the cost by an ulp (seen under the Debug sanitizer build: relative 1.1e-7).
+        assert(key <= le.cost + 4.0f * std::numeric_limits<float>::epsilon() * std::abs(le.cost));
       }
       if (key != le.cost) {  // a lower bound: the cost rose since; queue it at its cost now
         le.queued = le.cost;
