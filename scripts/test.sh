@@ -1,9 +1,10 @@
 #!/usr/bin/env bash
 # README command 2: set up (packages + build) and run the whole test suite through ctest, then
-# optionally the same suite again in an AddressSanitizer + UndefinedBehaviorSanitizer build
-# (build-asan/), where any sanitizer report fails the test that triggered it.
-#   FACERAD_SANITIZERS=1 scripts/test.sh   adds the sanitizer stage. It is off by default until
-#   it has been run and timed end to end within CI's budget (issue 7 is open on exactly that).
+# the same suite again in an AddressSanitizer + UndefinedBehaviorSanitizer build (build-asan/),
+# where any sanitizer report fails the test that triggered it. CI (.ci/run) runs both stages.
+# Measured 2026-12-13 at ede4a0d: the sanitizer build 24 CPU-min, its ctest 16 CPU-min (about
+# 12 + 9 min on 2 idle cores), on top of the normal stage's ~7.5 min: ~30 min of CI's 90.
+#   FACERAD_SANITIZERS=0 scripts/test.sh   skips the sanitizer stage (for a quick local run).
 # Extra arguments go to both ctest runs (e.g. -R HostileMeshes).
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -12,7 +13,7 @@ start=$SECONDS
 (cd "$root/build" && ctest --output-on-failure -j 2 "$@")
 echo "test.sh: normal suite passed in $((SECONDS - start)) s" >&2
 
-[ "${FACERAD_SANITIZERS:-0}" = 1 ] || exit 0
+[ "${FACERAD_SANITIZERS:-1}" = 0 ] && exit 0
 
 # Debug (assertions on) but -O1: at -O0 the path-tracer and radiosity tests run several times
 # slower under ASan, and -O1 keeps every sanitizer check and usable stack traces.
