@@ -389,7 +389,7 @@ void FcrSolver::pull(double& reflected_power) {
     if (is_planar(h_.kind[e])) {
       const Vec3f& n = h_.face_normal[h_.node[e]];
       for (int ch = 0; ch < 3; ++ch) {
-        const float reflected = m.reflectance_area[ch] * (std::max(0.0f, n.dot(irradiance[ch])) + ambient[ch]);
+        const float reflected = m.reflectance_area[ch] * face_irradiance(n, irradiance[ch], ambient[ch]);
         power_[e][ch] = m.emitted_power_vector[ch] + reflected * n;
         if (isotropic_) scalar_power_[e][ch] = m.emitted_power_w[ch] + reflected;
         reflected_power += kLuminance[ch] * reflected;
@@ -430,8 +430,7 @@ size_t FcrSolver::solve(double& reflected_power) {
         ChannelVectors sum = zero_channel_vectors();
         const uint32_t r = links_[lo].receiver;
         const bool planar = is_planar(h_.kind[r]);
-        float arriving = 0;
-        Rgb magnitudes = Rgb::Zero();
+        Rgb magnitudes = Rgb::Zero();  // Σ |Ẽ_link| per channel (non-planar receivers only)
         for (uint32_t i = lo; i < hi; ++i) {
           const Link& link = links_[i];
           const uint32_t s = link.source;
@@ -443,14 +442,10 @@ size_t FcrSolver::solve(double& reflected_power) {
             gather_link(link, power_[s], h_.moments[s].area_m2, normal, one);
           for (int c = 0; c < 3; ++c) sum[c] += one[c];
           if (!planar)
-            for (int c = 0; c < 3; ++c) {
-              const float magnitude = one[c].norm();
-              magnitudes[c] += magnitude;
-              arriving += kLuminance[c] * magnitude;
-            }
+            for (int c = 0; c < 3; ++c) magnitudes[c] += one[c].norm();
         }
         gathered_[r] = sum;
-        arriving_[r] = arriving;
+        arriving_[r] = luminance(magnitudes);
         if (!planar)
           for (int c = 0; c < 3; ++c) ambient_[r][c] = 0.25f * std::max(0.0f, magnitudes[c] - sum[c].norm());
       }
@@ -492,7 +487,7 @@ void FcrSolver::final_push(RadiositySolution& solution) const {
     Rgb b = h_.face_emitted_radiosity[f];
     const Vec3f& n = h_.face_normal[f];
     for (int c = 0; c < 3; ++c)
-      b[c] += h_.face_reflectance[f][c] * (std::max(0.0f, n.dot(total_[e][c])) + ambient_total_[e][c]);
+      b[c] += h_.face_reflectance[f][c] * face_irradiance(n, total_[e][c], ambient_total_[e][c]);
     return b;
   };
   std::vector<uint32_t> outputs;

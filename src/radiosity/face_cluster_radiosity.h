@@ -8,6 +8,7 @@
 // B = Eᵉ + ρ·max(0, n·Ẽ). ε starts at error·4^multigrid_levels and falls by 4 per round, so the
 // early rounds are cheap and their solution feeds the radiosity estimates of the later ones.
 #pragma once
+#include <algorithm>
 #include <vector>
 
 #include "cluster/cluster_tree.h"
@@ -68,6 +69,13 @@ struct FcrOptions {
   const MemoryBudget* memory_budget = nullptr;
 };
 
+// The irradiance a face of normal n receives from its element's (pushed) vector irradiance Ẽ and
+// the isotropic remainder of what Ẽ cancelled (one channel, W/m²): the solver's pull and final
+// push and every display use this one formula.
+inline float face_irradiance(const Vec3f& n, const Vec3f& irradiance, float ambient) {
+  return std::max(0.0f, n.dot(irradiance)) + ambient;
+}
+
 // Everything the solver built, for tests and diagnostics. `hierarchy` points into the scene and
 // the tree, which must outlive it.
 struct FcrResult {
@@ -79,12 +87,14 @@ struct FcrResult {
   // face's max(0, n·Ẽ): a face's irradiance is max(0, n·irradiance) + ambient_irradiance.
   std::vector<Rgb> ambient_irradiance;
   // What a face of element e (normal n, reflectance per channel) receives, channel c (W/m²).
-  float face_irradiance(uint32_t e, const Vec3f& n, int c) const {
-    const float ambient = e < ambient_irradiance.size() ? ambient_irradiance[e][c] : 0.0f;
-    return std::max(0.0f, n.dot(irradiance[e][c])) + ambient;
-  }
+  float face_irradiance(uint32_t e, const Vec3f& n, int c) const;
   std::vector<ChannelVectors> power;       // per element: P⃗ at the end
 };
+
+inline float FcrResult::face_irradiance(uint32_t e, const Vec3f& n, int c) const {
+  const float ambient = e < ambient_irradiance.size() ? ambient_irradiance[e][c] : 0.0f;
+  return facerad::face_irradiance(n, irradiance[e][c], ambient);
+}
 
 FcrResult solve_face_cluster_radiosity_detailed(const Scene& scene, const ClusterTree& tree, const RayScene& rays,
                                                 const FcrOptions& options);
