@@ -263,7 +263,8 @@ class FcrSolver {
   // cancels (cancellation_loss).
   std::vector<float> arriving_, arriving_total_;
   // The cancelled irradiance's isotropic remainder (W/m², per channel): at a non-planar receiver
-  // (Σ_links |Ẽ_link| − |Σ_links Ẽ_link|)/4, pushed down like Ẽ and added to every face's
+  // (Σ_links |Ẽ_link| − |Σ_links Ẽ_link|)/4 (links that face every face of the receiver counted
+  // as one vector sum: they cannot cancel, see solve()), pushed down like Ẽ and added to every face's
   // max(0, n·Ẽ). Why /4: a face of normal n gets max(0, n·v) from a link of vector v, whose mean
   // over the directions n of a sphere is |v|/4; the vector sum gives |Σv|/4 instead. The remainder
   // restores exactly the missing mean for a sphere (a uniform field: Ẽ = 0, every face π·L; two
@@ -430,7 +431,18 @@ size_t FcrSolver::solve(double& reflected_power) {
         ChannelVectors sum = zero_channel_vectors();
         const uint32_t r = links_[lo].receiver;
         const bool planar = is_planar(h_.kind[r]);
-        Rgb magnitudes = Rgb::Zero();  // Σ |Ẽ_link| per channel (non-planar receivers only)
+        // Σ |Ẽ_link| per channel over the links that can cancel (non-planar receivers only), plus
+        // |Σ Ẽ_link| of those that cannot: a link whose Ẽ lies in the front half-space of every
+        // face of r (its direction within 90° − α of the normal cone's axis) adds n·Ẽ_link ≥ 0 at
+        // every face, so such links sum exactly as vectors and leave no remainder. (Counting them
+        // as |Ẽ_link| gave a flat wall cluster lit from its whole hemisphere a remainder of
+        // (2π − π)L/4: the museum's room +16% in a furnace at 100k triangles, where links stop at
+        // wall clusters instead of triangles, −4% with this rule.)
+        Rgb magnitudes = Rgb::Zero();
+        ChannelVectors front_sum = zero_channel_vectors();
+        const NormalCone& cone = h_.cone[r];
+        const float sin_half_angle = cone.cos_half_angle > 0.0f ? std::sqrt(1.0f - cone.cos_half_angle * cone.cos_half_angle)
+                                                                : std::numeric_limits<float>::infinity();
         for (uint32_t i = lo; i < hi; ++i) {
           const Link& link = links_[i];
           const uint32_t s = link.source;
@@ -442,8 +454,16 @@ size_t FcrSolver::solve(double& reflected_power) {
             gather_link(link, power_[s], h_.moments[s].area_m2, normal, one);
           for (int c = 0; c < 3; ++c) sum[c] += one[c];
           if (!planar)
-            for (int c = 0; c < 3; ++c) magnitudes[c] += one[c].norm();
+            for (int c = 0; c < 3; ++c) {
+              const float magnitude = one[c].norm();
+              if (cone.axis.dot(one[c]) >= magnitude * sin_half_angle)
+                front_sum[c] += one[c];
+              else
+                magnitudes[c] += magnitude;
+            }
         }
+        if (!planar)
+          for (int c = 0; c < 3; ++c) magnitudes[c] += front_sum[c].norm();
         gathered_[r] = sum;
         arriving_[r] = luminance(magnitudes);
         if (!planar)
