@@ -112,6 +112,7 @@ struct PackedNormal {
     return Vec3f(x, y, z).normalized();
   }
   Vec3f vector() const { return *this; }
+  friend bool operator==(const PackedNormal&, const PackedNormal&) = default;
 };
 static_assert(sizeof(PackedNormal) == 4);
 
@@ -124,7 +125,10 @@ struct ClusterTree {
   std::vector<float> cost;                       // contraction cost E at formation, see cluster_cost.h (leaves: 0)
   std::vector<float> area;
   std::vector<float> perimeter;
-  std::vector<Vec3f> plane_normal;               // best-fit plane n·x + d = 0, n agrees with mean_normal
+  // Best-fit plane n·x + d = 0, n agrees with mean_normal. n is stored packed (1e-4 rad, 4 bytes
+  // instead of 12: 16 bytes per face) and d is the plane through the cluster's centroid with the
+  // stored n, so the stored plane is consistent in itself; obb axes()·z is the same normal at 3e-6 rad.
+  std::vector<PackedNormal> plane_normal;
   std::vector<float> plane_d;
   std::vector<PackedNormal> mean_normal;         // area-weighted mean face normal (unit, or zero; 1e-4 rad)
   std::vector<ClusterBox> obb;                   // in the PCA frame of the fit; encloses all its faces

@@ -13,6 +13,7 @@
 #include <cmath>
 #include <limits>
 #include <ctime>
+#include <malloc.h>
 
 namespace facerad {
 
@@ -122,21 +123,57 @@ inline void prefetch_sums(const SlotSums& s) {
 // here to prefetch the sums would itself stall on the miss).
 void ClusterState::prefetch_slot(uint32_t slot) const { prefetch(&floors[slot]); }
 
-// What the contraction itself records per node: the links, the cost, and the perimeter (which
-// needs the contracted edge's shared length, known only here). Everything else a node holds is a
-// function of its faces and is computed afterwards, in parallel (node_geometry.h).
-void allocate_nodes(ClusterTree& tree, size_t nodes) {
+// What the contraction itself records per formed node: the links, the cost, and the perimeter
+// (which needs the contracted edge's shared length, known only here). 16 bytes per contraction
+// instead of the 20 bytes per node (40 per face) of the tree's own arrays: those are filled after
+// the working memory is freed (expand_formations), so they do not add to the contraction's peak.
+// Everything else a node holds is a function of its faces and is computed afterwards, in parallel
+// (node_geometry.h).
+struct Formation {
+  uint32_t children[2];
+  float cost;
+  float perimeter;  // world units
+};
+static_assert(sizeof(Formation) == 16);
+
+// A triangle's perimeter in model units, by exactly the dual graph's arithmetic (each side's length
+// rounded to float, summed in double in side order, rounded to float; the length of a side is
+// symmetric in its two ends), so a leaf's perimeter is what the contraction used.
+float triangle_perimeter_model(const TriangleMesh& mesh, const ModelFrame& frame, uint32_t t) {
+  double perimeter = 0;
+  for (int k = 0; k < 3; ++k) {
+    const uint32_t a = mesh.indices[3 * size_t(t) + k], b = mesh.indices[3 * size_t(t) + (k + 1) % 3];
+    if (a == b) continue;  // a repeated vertex: MeshTopology gives that side no edge
+    perimeter += float((frame.to_model(mesh.positions[a]) - frame.to_model(mesh.positions[b])).norm());
+  }
+  return float(perimeter);
+}
+
+// The tree's per-node link, cost and perimeter arrays from the formations, in parallel (a node's
+// parent is written by the one node that has it as a child).
+void expand_formations(ClusterTree& tree, const std::vector<Formation>& formed, const TriangleMesh& mesh,
+                       const ModelFrame& frame) {
+  const uint32_t n = tree.face_count;
+  const size_t nodes = size_t(n) + formed.size();
   assign_on_huge_pages(tree.parent, nodes, kInvalidIndex);
   assign_on_huge_pages(tree.children, nodes, {kInvalidIndex, kInvalidIndex});
   assign_on_huge_pages(tree.cost, nodes, 0.0f);
   assign_on_huge_pages(tree.perimeter, nodes, 0.0f);
-}
-
-void resize_nodes(ClusterTree& tree, size_t nodes) {
-  tree.parent.resize(nodes);
-  tree.children.resize(nodes);
-  tree.cost.resize(nodes);
-  tree.perimeter.resize(nodes);
+  tbb::parallel_for(tbb::blocked_range<uint32_t>(0, n), [&](const tbb::blocked_range<uint32_t>& r) {
+    for (uint32_t t = r.begin(); t != r.end(); ++t)
+      tree.perimeter[t] = float(double(triangle_perimeter_model(mesh, frame, t)) * frame.scale);
+  });
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, formed.size()), [&](const tbb::blocked_range<size_t>& r) {
+    for (size_t s = r.begin(); s != r.end(); ++s) {
+      const uint32_t node = uint32_t(n + s);
+      const Formation& f = formed[s];
+      tree.children[node] = {f.children[0], f.children[1]};
+      tree.cost[node] = f.cost;
+      tree.perimeter[node] = f.perimeter;
+      tree.parent[f.children[0]] = node;
+      tree.parent[f.children[1]] = node;
+    }
+  });
 }
 
 // Heap keys are floats; NaN never enters (it marks dead edges), −0 becomes +0 (same order as the
@@ -199,7 +236,7 @@ float sanitize_bound(double bound) {
 }
 
 template <class OnNewCost, class OnKill>
-void run_contraction(ClusterTree& tree, ClusterState& st, const ClusterOptions& options, const ModelFrame& frame,
+void run_contraction(std::vector<Formation>& formed, uint32_t face_count, ClusterState& st, const ClusterOptions& options, const ModelFrame& frame,
                      double inverse_model_area, ClusterStats& stats, uint32_t edge, double edge_cost, bool defer,
                      OnNewCost on_new_cost, OnKill on_kill) {
   LiveEdge& contracted = st.edges[edge];
@@ -208,7 +245,7 @@ void run_contraction(ClusterTree& tree, ClusterState& st, const ClusterOptions& 
   const double shared = contracted.length;
   contracted.cost = kDeadEdge;
   const uint32_t step = uint32_t(stats.contractions++);
-  const uint32_t node = tree.face_count + step;
+  const uint32_t node = face_count + step;
   const uint32_t mark = step;  // unique per contraction
   SlotFloor& la = st.floors[sa];
   SlotFloor& lb = st.floors[sb];
@@ -296,11 +333,7 @@ void run_contraction(ClusterTree& tree, ClusterState& st, const ClusterOptions& 
   const uint32_t node_a = la.node, node_b = lb.node;
   la.node = node;
   lb.node = kInvalidIndex;
-  tree.parent[node_a] = node;
-  tree.parent[node_b] = node;
-  tree.children[node] = {node_a, node_b};
-  tree.cost[node] = float(edge_cost);
-  tree.perimeter[node] = float(a.perimeter * frame.scale);
+  formed.push_back(Formation{{node_a, node_b}, float(edge_cost), float(a.perimeter * frame.scale)});
   // A bound of λ_min of the merged cluster for the lower bounds; the plane, normal and frame of the node
   // wait for the parallel pass after contraction (node_geometry.h), off this sequential loop.
   st.floors[sa].fit_floor = float_below(min_eigenvalue_lower_bound(a.quadric));
@@ -348,9 +381,10 @@ ClusterTree contract_dual_graph(const TriangleMesh& mesh, const MeshTopology& to
 
   ClusterTree tree;
   tree.face_count = n;
-  const size_t max_nodes = n > 0 ? 2 * size_t(n) - 1 : 0;
-  // The final size at once, so the per-node arrays never reallocate while contracting.
-  allocate_nodes(tree, max_nodes);
+  // Reserved at the final size (at most n - 1 contractions), touched only as they happen.
+  std::vector<Formation> formed;
+  formed.reserve(n > 0 ? size_t(n) - 1 : 0);
+  advise_huge_pages(formed.data(), formed.capacity() * sizeof(Formation));
 
   ClusterState st;
   {
@@ -401,7 +435,6 @@ ClusterTree contract_dual_graph(const TriangleMesh& mesh, const MeshTopology& to
         st.floors[t].area = ClusterQuadric::triangle(frame.to_model(mesh.corner(t, 0)), frame.to_model(mesh.corner(t, 1)),
                                                      frame.to_model(mesh.corner(t, 2)))
                                 .area;
-        tree.perimeter[t] = float(st.floors[t].perimeter * frame.scale);
       }
     });
   }
@@ -480,7 +513,7 @@ ClusterTree contract_dual_graph(const TriangleMesh& mesh, const MeshTopology& to
       // needed right after this contraction.
       if (!heap.empty()) prefetch(&st.edges[key_edge(heap.top())]);
       --live;
-      run_contraction(tree, st, options, frame, inverse_model_area, stats, e, key, defer, on_new_cost, on_kill);
+      run_contraction(formed, n, st, options, frame, inverse_model_area, stats, e, key, defer, on_new_cost, on_kill);
       stats.heap_peak_entries = std::max(stats.heap_peak_entries, heap.heap_size());
       if (heap.size() > 2 * live + 4096)
         heap.compact([&](uint64_t k) {
@@ -509,14 +542,17 @@ ClusterTree contract_dual_graph(const TriangleMesh& mesh, const MeshTopology& to
       uint32_t edge = heap.top();
       float cost = heap.cost(edge);
       heap.remove(edge);
-      run_contraction(tree, st, options, frame, inverse_model_area, stats, edge, cost, false, on_new_cost, on_kill);
+      run_contraction(formed, n, st, options, frame, inverse_model_area, stats, edge, cost, false, on_new_cost, on_kill);
     }
   }
   stats.clustering_seconds = timer.seconds();
   stats.clustering_cpu_seconds = process_cpu_seconds() - cpu_start;
 
-  resize_nodes(tree, size_t(n) + stats.contractions);
-  st = ClusterState();  // the working memory goes before the node geometry takes its own
+  st = ClusterState();  // the working memory goes before the tree's arrays take their own
+  // Freed blocks below glibc's (adaptive) mmap threshold stay in the process unless trimmed.
+  malloc_trim(0);
+  expand_formations(tree, formed, mesh, frame);
+  std::vector<Formation>().swap(formed);
   for (uint32_t i = 0; i < tree.node_count(); ++i)
     if (tree.parent[i] == kInvalidIndex) tree.roots.push_back(i);
   stats.roots = tree.roots.size();

@@ -62,9 +62,14 @@ PlaneFit leaf_fit(const ClusterQuadric& q, const Triangle& tri) {
 void store_node(ClusterTree& tree, uint32_t node, const ClusterQuadric& q, const PlaneFit& fit, const ModelFrame& frame) {
   const double s = frame.scale;
   tree.area[node] = float(q.area * s * s);
-  tree.plane_normal[node] = fit.normal.cast<float>();
-  // Model plane n·((x − c)/s) + d_m = 0  <=>  n·x + (s·d_m − n·c) = 0.
-  tree.plane_d[node] = float(s * fit.d - fit.normal.dot(frame.center));
+  const PackedNormal normal(fit.normal);
+  tree.plane_normal[node] = normal;
+  // The fit plane passes through the centroid b/c (model units): in world units through
+  // s·b/c + center, here with the normal as stored. (A cluster without area is given a plane
+  // through its box centre afterwards.)
+  const Vec3d stored = normal.vector().cast<double>();
+  const Vec3d centroid = q.area > 0.0 ? Vec3d(s * q.b() / q.area + frame.center) : Vec3d(frame.center);
+  tree.plane_d[node] = float(-stored.dot(centroid));
   tree.fit_error[node] = float(fit_error(q, fit) * s * s);
   Vec3d an = q.area_normal();
   double len = an.norm();
@@ -135,7 +140,7 @@ void compute_node_geometry(ClusterTree& tree, const TriangleMesh& mesh, const Cl
   const uint32_t n = tree.face_count;
   const size_t nodes = tree.node_count();
   assign_on_huge_pages(tree.area, nodes, 0.0f);
-  assign_on_huge_pages(tree.plane_normal, nodes, Vec3f(Vec3f::UnitZ()));
+  assign_on_huge_pages(tree.plane_normal, nodes, PackedNormal(Vec3f::UnitZ()));
   assign_on_huge_pages(tree.plane_d, nodes, 0.0f);
   assign_on_huge_pages(tree.mean_normal, nodes, PackedNormal());
   assign_on_huge_pages(tree.fit_error, nodes, 0.0f);
@@ -181,7 +186,7 @@ void compute_node_geometry(ClusterTree& tree, const TriangleMesh& mesh, const Cl
   // A cluster without area has no fit plane of its own: put its plane through its box centre
   // (the normal is its mean normal or +z, see plane_fit.h).
   tbb::parallel_for(size_t(0), nodes, [&](size_t i) {
-    if (!(tree.area[i] > 0.0f)) tree.plane_d[i] = -tree.plane_normal[i].dot(tree.aabb[i].center());
+    if (!(tree.area[i] > 0.0f)) tree.plane_d[i] = -tree.plane_normal[i].vector().dot(tree.aabb[i].center());
   });
 }
 

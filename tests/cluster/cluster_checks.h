@@ -72,8 +72,8 @@ inline void expect_valid_forest(const ClusterTree& tree, const TriangleMesh& mes
       EXPECT_EQ(tree.first_face[c1], tree.first_face[i] + tree.face_total[c0]);
       EXPECT_NEAR(tree.area[i], tree.area[c0] + tree.area[c1], 1e-5f * tree.area[i] + 1e-30f);
     }
-    EXPECT_TRUE(tree.plane_normal[i].allFinite());
-    EXPECT_NEAR(tree.plane_normal[i].norm(), 1.0f, 1e-5f);
+    EXPECT_TRUE(tree.plane_normal[i].vector().allFinite());
+    EXPECT_NEAR(tree.plane_normal[i].vector().norm(), 1.0f, 1e-5f);
     EXPECT_TRUE(std::isfinite(tree.plane_d[i]));
     EXPECT_TRUE(std::isfinite(tree.cost[i]));
     EXPECT_TRUE(tree.obb[i].center.allFinite() && tree.obb[i].half_extent.allFinite());

@@ -85,7 +85,7 @@ TEST(ClusterRobustness, FlippedFaceJoinsItsNeighboursLate) {
   ClusterTree tree = cluster(grid, options);
   ASSERT_EQ(tree.roots.size(), 1u);
   EXPECT_EQ(tree.parent[m.flipped], tree.roots[0]);
-  EXPECT_GT(tree.plane_normal[tree.roots[0]].z(), 0.99f);  // the majority orientation wins
+  EXPECT_GT(tree.plane_normal[tree.roots[0]].vector().z(), 0.99f);  // the majority orientation wins
 }
 
 TEST(ClusterRobustness, EmptyAndSingleTriangleMeshes) {

@@ -30,11 +30,11 @@ TEST(ClusterTree, CubeSixClustersAreItsSides) {
     uint32_t node = sides[id];
     Vec3f outward = cube.normal(faces[0]);
     // Exact plane through exact corners: only float round-off separates them.
-    EXPECT_GT(tree.plane_normal[node].dot(outward), 1 - 1e-6f);
+    EXPECT_GT(tree.plane_normal[node].vector().dot(outward), 1 - 1e-6f);
     EXPECT_LT(tree.fit_error[node], 1e-12f);
     // The plane passes through the side's corners.
     for (int c = 0; c < 3; ++c)
-      EXPECT_NEAR(tree.plane_normal[node].dot(cube.corner(faces[0], c)) + tree.plane_d[node], 0.0f, 1e-6f);
+      EXPECT_NEAR(tree.plane_normal[node].vector().dot(cube.corner(faces[0], c)) + tree.plane_d[node], 0.0f, 1e-6f);
     EXPECT_NEAR(tree.area[node], 1.0f, 1e-6f);
     EXPECT_NEAR(tree.perimeter[node], 4.0f, 1e-5f);  // the shared diagonal is interior
   }
@@ -66,7 +66,7 @@ TEST(ClusterTree, BoxesContainVerticesAndChildren) {
     for (uint32_t i = 0; i < tree.node_count(); ++i) {
       const Mat3f a = tree.obb[i].axes();
       ASSERT_LT((a.transpose() * a - Mat3f::Identity()).norm(), 1e-5f);
-      ASSERT_GT(a.col(2).dot(tree.plane_normal[i]), 1 - 1e-5f);
+      ASSERT_GT(a.col(2).dot(tree.plane_normal[i].vector()), 1 - 1e-5f);
     }
     BoxTightness tight = measure_box_tightness(tree, sphere, options);
     EXPECT_LE(tight.mean_volume_ratio, 1.0 + 1e-6);  // exact extents never exceed an enclosing box
@@ -140,7 +140,7 @@ TEST(ClusterTree, ParaboloidClustersFitTheSurface) {
       double rms = std::sqrt(tree.fit_error[node]);
       worst_ratio = std::max(worst_ratio, rms / (radius * radius));
       EXPECT_LE(rms, radius * radius * 1.0001 + 1e-6) << "K=" << k << " node " << node;
-      EXPECT_GT(tree.plane_normal[node].z(), 0.0f);  // fronts face +z
+      EXPECT_GT(tree.plane_normal[node].vector().z(), 0.0f);  // fronts face +z
     }
     // Best planes do much better than the bound: a paraboloid patch's RMS deviation from its
     // best plane is a fraction (~0.3 for a disc: RMS of r² − mean about the mean) of R².
