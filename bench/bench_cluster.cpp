@@ -70,9 +70,14 @@ void run(const std::string& name, const TriangleMesh& mesh, const ClusterOptions
   std::printf("  topology %.3f s | init %.3f s, clustering %.3f s, boxes %.3f s = hierarchy %.3f s (%.2f M faces/s)\n",
               topology_seconds, stats.init_seconds, stats.clustering_seconds, stats.boxes_seconds, total,
               n / total * 1e-6);
-  double cpu = stats.init_cpu_seconds + stats.clustering_cpu_seconds + stats.boxes_cpu_seconds;
-  std::printf("  CPU time (all threads): init %.3f s, clustering %.3f s, boxes %.3f s = %.3f s (%.2f M faces per CPU-s)\n",
+  double cpu = stats.init_cpu_seconds + stats.clustering_cpu_seconds + stats.tree_arrays_cpu_seconds + stats.boxes_cpu_seconds;
+  std::printf("  CPU time (all threads): init %.3f s, clustering %.3f s, boxes %.3f s (+ tree arrays) = %.3f s (%.2f M faces per CPU-s)\n",
               stats.init_cpu_seconds, stats.clustering_cpu_seconds, stats.boxes_cpu_seconds, cpu, n / cpu * 1e-6);
+  std::printf("  CPU split: dual graph %.3f, slot arrays %.3f, initial costs %.3f, heap build %.3f | contraction %.3f | "
+              "tree link arrays %.3f | face order %.3f, node geometry (planes, frames, boxes) %.3f s\n",
+              stats.dual_graph_cpu_seconds, stats.slots_cpu_seconds, stats.initial_costs_cpu_seconds,
+              stats.heap_build_cpu_seconds, stats.clustering_cpu_seconds, stats.tree_arrays_cpu_seconds,
+              stats.face_order_cpu_seconds, stats.node_geometry_cpu_seconds);
   std::printf("  peak RSS %.0f MB = %.0f bytes/face (before topology+clustering: %.0f MB; the peak above that: %.0f "
               "bytes/face)\n",
               memory_after / 1e6, memory_after / n, memory_before / 1e6, (double(memory_after) - double(memory_before)) / n);

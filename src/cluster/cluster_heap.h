@@ -12,6 +12,7 @@
 #pragma once
 #include <algorithm>
 #include <bit>
+#include <iterator>
 #include <vector>
 
 #include <tbb/parallel_sort.h>
@@ -64,7 +65,11 @@ class LazyHeap {
   size_t size() const { return heap_size() + (run_.size() - cursor_); }
   uint64_t top() const { return from_run() ? run_[cursor_] : at(0); }
   uint64_t pop() {
-    if (from_run()) return run_[cursor_++];
+    if (from_run()) {
+      const uint64_t key = run_[cursor_++];
+      if ((cursor_ & (kReleaseEntries - 1)) == 0) release_consumed_run();
+      return key;
+    }
     uint64_t top = at(0);
     uint64_t last = heap_.back();
     heap_.pop_back();
@@ -74,19 +79,22 @@ class LazyHeap {
   // pop() then push(key), in one sift when the top was in the heap.
   void replace_top(uint64_t key) {
     if (from_run()) {
-      ++cursor_;
+      if ((++cursor_ & (kReleaseEntries - 1)) == 0) release_consumed_run();
       push(key);
     } else {
       sift_down(0, key);
     }
   }
   // Keeps the keys for which is_live(key) holds.
+  // The run's live keys go to a fresh, smaller buffer (the old one, partly released, is freed).
   template <class IsLive>
   void compact(IsLive is_live) {
-    run_.erase(std::remove_if(run_.begin(), run_.begin() + cursor_, [](uint64_t) { return true; }),
-               run_.begin() + cursor_);
+    std::vector<uint64_t> live_run;
+    live_run.reserve(size_t(std::count_if(run_.begin() + cursor_, run_.end(), is_live)));
+    std::copy_if(run_.begin() + cursor_, run_.end(), std::back_inserter(live_run), is_live);
+    run_.swap(live_run);
+    std::vector<uint64_t>().swap(live_run);
     cursor_ = 0;
-    run_.erase(std::remove_if(run_.begin(), run_.end(), [&](uint64_t k) { return !is_live(k); }), run_.end());
     heap_.erase(std::remove_if(heap_.begin() + kPad, heap_.end(), [&](uint64_t k) { return !is_live(k); }),
                 heap_.end());
     for (size_t i = heap_size() / kArity + 1; i-- > 0;)
@@ -101,6 +109,15 @@ class LazyHeap {
   static constexpr size_t kPad = 7;
   using Storage = std::vector<uint64_t, AlignedAllocator<uint64_t, 64>>;
 
+  // The consumed front of the run is never read again: its pages go back to the kernel every
+  // 2 MiB (the run is ~12 bytes per face; by the end of the contraction all of it is consumed).
+  static constexpr size_t kReleaseEntries = (size_t(2) << 20) / sizeof(uint64_t);
+  void release_consumed_run() {
+    constexpr uintptr_t kPage = uintptr_t(2) << 20;
+    const uintptr_t begin = (reinterpret_cast<uintptr_t>(run_.data()) + kPage - 1) & ~(kPage - 1);
+    const uintptr_t end = reinterpret_cast<uintptr_t>(run_.data() + cursor_) & ~(kPage - 1);
+    if (end > begin) madvise(reinterpret_cast<void*>(begin), end - begin, MADV_DONTNEED);
+  }
   bool from_run() const { return cursor_ < run_.size() && (heap_size() == 0 || run_[cursor_] < at(0)); }
   uint64_t& at(size_t i) { return heap_[i + kPad]; }
   const uint64_t& at(size_t i) const { return heap_[i + kPad]; }

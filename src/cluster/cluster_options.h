@@ -35,6 +35,13 @@ struct ClusterStats {
   // CPU time of the process (all threads) in the same phases: on a busy machine wall time
   // measures the neighbours, this measures us.
   double init_cpu_seconds = 0, clustering_cpu_seconds = 0, boxes_cpu_seconds = 0;
+  // The same phases split finer (CPU seconds of the process): init = dual graph + slot arrays
+  // (edges, adjacency lists, per-slot records) + initial costs + heap build; after the
+  // contraction, the tree's link arrays from the formations (tree_arrays, counted in no phase
+  // above: it is between clustering and boxes); boxes = face order + node geometry (planes,
+  // frames, OBBs, AABBs).
+  double dual_graph_cpu_seconds = 0, slots_cpu_seconds = 0, initial_costs_cpu_seconds = 0, heap_build_cpu_seconds = 0;
+  double tree_arrays_cpu_seconds = 0, face_order_cpu_seconds = 0, node_geometry_cpu_seconds = 0;
   size_t faces = 0;
   size_t dual_edges = 0;                 // initial dual edges (manifold, two-face mesh edges)
   size_t non_manifold_edges_skipped = 0; // mesh edges with 3+ faces: no dual edge (see dual_graph.h)

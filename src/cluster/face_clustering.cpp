@@ -89,12 +89,14 @@ struct ClusterState {
     out.perimeter = floors[t].perimeter;  // a triangle's slot keeps its own perimeter until it merges
   }
   // The sums of a live slot: its record, or its triangle's, computed into scratch.
-  const SlotSums& sums(uint32_t slot, SlotSums& scratch) const {
-    const uint32_t r = floors[slot].record;
-    if (r != kInvalidIndex) return pool[r];
+  const SlotSums& sums(uint32_t slot, SlotSums& scratch) const { return sums(slot, floors[slot].record, scratch); }
+  const SlotSums& sums(uint32_t slot, uint32_t record, SlotSums& scratch) const {
+    if (record != kInvalidIndex) return pool[record];
     leaf_sums(slot, scratch);
     return scratch;
   }
+  // Starts loading what sums(slot, record) will read.
+  void prefetch_sums(uint32_t slot, uint32_t record) const;
   uint32_t new_record() {
     if (!free_records.empty()) {
       uint32_t r = free_records.back();
@@ -122,6 +124,10 @@ inline void prefetch_sums(const SlotSums& s) {
 // Only the floor record: that is all a deferred neighbour update reads (reading the record index
 // here to prefetch the sums would itself stall on the miss).
 void ClusterState::prefetch_slot(uint32_t slot) const { prefetch(&floors[slot]); }
+void ClusterState::prefetch_sums(uint32_t slot, uint32_t record) const {
+  if (record != kInvalidIndex) facerad::prefetch_sums(pool[record]);
+  else prefetch(&mesh->indices[3 * size_t(slot)]);
+}
 
 // What the contraction itself records per formed node: the links, the cost, and the perimeter
 // (which needs the contracted edge's shared length, known only here). 16 bytes per contraction
@@ -188,11 +194,18 @@ inline float float_below(double v) {
   return double(f) > v ? std::nextafter(f, 0.0f) : f;
 }
 
-// The cost of contracting edge e now.
+// The cost of contracting edge e now. The two ends' floors are independent cache misses, and so
+// are the two sums behind them: both floors are read first and both sums (a record, or a
+// triangle's corner indices) prefetched before either is used, so the four misses overlap in two
+// rounds instead of queueing one behind the other.
 float edge_cost_now(const ClusterState& st, const LiveEdge& e, double inverse_model_area, const ClusterOptions& options) {
+  const uint32_t s0 = e.end[0], s1 = e.end[1];
+  const uint32_t r0 = st.floors[s0].record, r1 = st.floors[s1].record;
+  st.prefetch_sums(s0, r0);
+  st.prefetch_sums(s1, r1);
   SlotSums scratch_a, scratch_b;
-  const SlotSums& a = st.sums(e.end[0], scratch_a);
-  const SlotSums& b = st.sums(e.end[1], scratch_b);
+  const SlotSums& a = st.sums(s0, r0, scratch_a);
+  const SlotSums& b = st.sums(s1, r1, scratch_b);
   double rho = a.perimeter + b.perimeter - 2.0 * e.length;
   PlaneFit fit;
   MergeCost c = merge_cost(a.quadric + b.quadric, rho, irregularity(a.perimeter, a.quadric.area),
@@ -389,6 +402,7 @@ ClusterTree contract_dual_graph(const TriangleMesh& mesh, const MeshTopology& to
   ClusterState st;
   {
     DualGraph graph = build_dual_graph(mesh, topology, frame);
+    stats.dual_graph_cpu_seconds = process_cpu_seconds() - cpu_start;
     stats.dual_edges = graph.edge_count();
     stats.non_manifold_edges_skipped = graph.non_manifold_edges;
     stats.orientation_conflict_edges = graph.orientation_conflicts;
@@ -439,6 +453,7 @@ ClusterTree contract_dual_graph(const TriangleMesh& mesh, const MeshTopology& to
     });
   }
 
+  stats.slots_cpu_seconds = process_cpu_seconds() - cpu_start - stats.dual_graph_cpu_seconds;
   double model_area = 0;  // summed in face order, one thread (the cost's scale must not depend on threads)
   for (uint32_t t = 0; t < n; ++t) model_area += st.floors[t].area;
   const double inverse_model_area = model_area > 0.0 ? 1.0 / model_area : 1.0;
@@ -451,6 +466,8 @@ ClusterTree contract_dual_graph(const TriangleMesh& mesh, const MeshTopology& to
     }
   });
   stats.cost_evaluations += m;
+  stats.initial_costs_cpu_seconds =
+      process_cpu_seconds() - cpu_start - stats.dual_graph_cpu_seconds - stats.slots_cpu_seconds;
 
   if (options.heap == ClusterOptions::Heap::kLazy) {
     // Entries are lower bounds: every live edge has exactly one entry whose key equals its
@@ -469,6 +486,8 @@ ClusterTree contract_dual_graph(const TriangleMesh& mesh, const MeshTopology& to
     stats.heap_peak_entries = 0;  // lazy: entries pushed beyond the sorted initial run
     stats.init_seconds = timer.seconds();
     stats.init_cpu_seconds = process_cpu_seconds() - cpu_start;
+    stats.heap_build_cpu_seconds = stats.init_cpu_seconds - stats.dual_graph_cpu_seconds - stats.slots_cpu_seconds -
+                                   stats.initial_costs_cpu_seconds;
     cpu_start = process_cpu_seconds();
     timer.reset();
     size_t live = m;
@@ -492,6 +511,7 @@ ClusterTree contract_dual_graph(const TriangleMesh& mesh, const MeshTopology& to
       if (!alive(le.cost) || key != le.queued) {  // dead, or superseded by a lower push
         heap.pop();
         ++stats.stale_pops;
+        if (!heap.empty()) prefetch(&st.edges[key_edge(heap.top())]);
         continue;
       }
       if (le.cost_deferred) {  // the bound surfaced: time for the real cost
@@ -506,6 +526,7 @@ ClusterTree contract_dual_graph(const TriangleMesh& mesh, const MeshTopology& to
         le.queued = le.cost;
         heap.replace_top(heap_key(le.cost, e));
         ++stats.heap_pushes;
+        prefetch(&st.edges[key_edge(heap.top())]);
         continue;
       }
       heap.pop();
@@ -531,6 +552,8 @@ ClusterTree contract_dual_graph(const TriangleMesh& mesh, const MeshTopology& to
     stats.heap_peak_entries = m;
     stats.init_seconds = timer.seconds();
     stats.init_cpu_seconds = process_cpu_seconds() - cpu_start;
+    stats.heap_build_cpu_seconds = stats.init_cpu_seconds - stats.dual_graph_cpu_seconds - stats.slots_cpu_seconds -
+                                   stats.initial_costs_cpu_seconds;
     cpu_start = process_cpu_seconds();
     timer.reset();
     auto on_new_cost = [&](uint32_t g, LiveEdge& ge, float cost, bool) {
@@ -548,6 +571,7 @@ ClusterTree contract_dual_graph(const TriangleMesh& mesh, const MeshTopology& to
   stats.clustering_seconds = timer.seconds();
   stats.clustering_cpu_seconds = process_cpu_seconds() - cpu_start;
 
+  cpu_start = process_cpu_seconds();
   st = ClusterState();  // the working memory goes before the tree's arrays take their own
   // Freed blocks below glibc's (adaptive) mmap threshold stay in the process unless trimmed.
   malloc_trim(0);
@@ -556,6 +580,7 @@ ClusterTree contract_dual_graph(const TriangleMesh& mesh, const MeshTopology& to
   for (uint32_t i = 0; i < tree.node_count(); ++i)
     if (tree.parent[i] == kInvalidIndex) tree.roots.push_back(i);
   stats.roots = tree.roots.size();
+  stats.tree_arrays_cpu_seconds = process_cpu_seconds() - cpu_start;
   return tree;
 }
 
@@ -591,9 +616,11 @@ ClusterTree build_cluster_tree(const TriangleMesh& mesh, const MeshTopology& top
   Timer timer;
   double cpu_start = process_cpu_seconds();
   assign_face_ranges(tree);
+  stats.face_order_cpu_seconds = process_cpu_seconds() - cpu_start;
   compute_node_geometry(tree, mesh, options);
   stats.boxes_seconds = timer.seconds();
   stats.boxes_cpu_seconds = process_cpu_seconds() - cpu_start;
+  stats.node_geometry_cpu_seconds = stats.boxes_cpu_seconds - stats.face_order_cpu_seconds;
   return tree;
 }
 

@@ -3,6 +3,7 @@
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
+#include <utility>
 
 #include "cluster/cluster_boxes.h"
 #include "cluster/huge_pages.h"
@@ -103,34 +104,34 @@ struct Pass {
     set_exact_box(tree.obb[t], tree, mesh, t);
   }
 
-  // The subtree of `root` (internal), children before parents; returns root's quadric.
-  // order lists the subtree breadth-first, so the children of order[k] sit at first_child[k]
-  // and first_child[k] + 1, both after k: walking it backwards sees every child before its
-  // parent. One quadric per subtree node (the subtree has at most `grain` faces).
-  ClusterQuadric finish_subtree(uint32_t root, std::vector<uint32_t>& order, std::vector<uint32_t>& first_child,
-                                std::vector<ClusterQuadric>& sums) {
-    order.clear();
-    first_child.clear();
-    order.push_back(root);
-    for (size_t k = 0; k < order.size(); ++k) {
-      uint32_t node = order[k];
-      first_child.push_back(uint32_t(order.size()));
-      if (!tree.is_leaf(node)) {
-        order.push_back(tree.children[node][0]);
-        order.push_back(tree.children[node][1]);
-      }
-    }
-    sums.resize(order.size());
-    for (size_t k = order.size(); k-- > 0;) {
-      uint32_t node = order[k];
+  // The subtree of `root` (internal), children before parents; returns root's quadric. An
+  // explicit post-order walk: only the quadrics of the pending left siblings on the current path
+  // are held (O(depth), not one per subtree node: a few MB less at the build's peak).
+  ClusterQuadric finish_subtree(uint32_t root, std::vector<std::pair<uint32_t, bool>>& path,
+                                std::vector<ClusterQuadric>& pending) {
+    path.clear();
+    pending.clear();
+    path.push_back({root, false});
+    while (!path.empty()) {
+      auto& [node, expanded] = path.back();
       if (tree.is_leaf(node)) {
-        sums[k] = leaf_quadric(mesh, frame, node);
+        pending.push_back(leaf_quadric(mesh, frame, node));
+        path.pop_back();
+      } else if (!expanded) {
+        expanded = true;
+        const auto [c0, c1] = tree.children[node];
+        path.push_back({c1, false});
+        path.push_back({c0, false});  // first child first: its sums are below its sibling's
       } else {
-        sums[k] = sums[first_child[k]] + sums[first_child[k] + 1];
-        finish_internal(node, sums[k]);
+        const uint32_t done = node;
+        path.pop_back();
+        ClusterQuadric second = pending.back();
+        pending.pop_back();
+        pending.back() += second;  // first + second, the contraction's order
+        finish_internal(done, pending.back());
       }
     }
-    return sums[0];
+    return pending.back();
   }
 };
 
@@ -164,9 +165,9 @@ void compute_node_geometry(ClusterTree& tree, const TriangleMesh& mesh, const Cl
   std::vector<ClusterQuadric> task_sums(tasks.size());
   tbb::parallel_for(tbb::blocked_range<size_t>(0, tasks.size(), 1), [&](const tbb::blocked_range<size_t>& r) {
     Pass pass = prototype;
-    std::vector<uint32_t> order, first_child;
-    std::vector<ClusterQuadric> sums;
-    for (size_t j = r.begin(); j != r.end(); ++j) task_sums[j] = pass.finish_subtree(tasks[j], order, first_child, sums);
+    std::vector<std::pair<uint32_t, bool>> path;
+    std::vector<ClusterQuadric> pending;
+    for (size_t j = r.begin(); j != r.end(); ++j) task_sums[j] = pass.finish_subtree(tasks[j], path, pending);
   });
   // tasks and above are in increasing id order: a child's sums by binary search.
   std::vector<ClusterQuadric> above_sums(above.size());
