@@ -60,6 +60,7 @@ class FcrSolver {
     total_.resize(n, zero_channel_vectors());
     power_.resize(n, zero_channel_vectors());
     scalar_power_.resize(n, Rgb::Zero());
+    remainder_.resize(n, Rgb::Zero());
     arriving_.resize(n, 0.0f);
     arriving_total_.resize(n, 0.0f);
     ambient_.resize(n, Rgb::Zero());
@@ -200,16 +201,13 @@ class FcrSolver {
     // turning away, see refinement_oracle.h) may lose all of it: weigh it accordingly.
     if (!link_is_vector_exact(h_, s, r)) {
       bound *= float(options_.inexact_link_penalty);
-      // A cluster of low flatness |N|/A (a closed or strongly folded part: its P⃗ nearly
-      // cancels whatever its radiosity) is never linked as a whole, however weak the link.
-      // (A cone-wider-than-a-hemisphere rule instead forced bumpy but nearly flat clusters down
-      // to tiny elements: 4M links on a 300k-triangle bumpy sphere.)
-      auto folded = [&](uint32_t e) {
-        return !is_planar(h_.kind[e]) && h_.moments[e].vector_area.norm() < 0.5f * h_.moments[e].area_m2;
-      };
-      // (An isotropic cluster radiates S whatever its shape, and its receiver side is the
-      // cancellation rule's: no such rule for volume clusters.)
-      if (!isotropic_ && (folded(s) || folded(r))) bound = std::numeric_limits<float>::infinity();
+      // A folded cluster (low flatness |N|/A: a closed object, a chair, a lamp and its twin)
+      // gets the same finite bound: A_up counts every face as if it faced the other end, so the
+      // bound covers all the power such a link could carry even if the vector model lost it, and
+      // a folded source's cancelled power is radiated anyway by its isotropic remainder
+      // (remainder_). An infinite bound instead ("never link a folded cluster") refined every
+      // pair of furniture objects down to their flat parts: the classroom's 631 objects gave
+      // 11.8M links, 239 s of refinement and 9.1 GB at --error 1e-2 (25k links, 2 s after).
     }
     // A link into a curved receiver that other links light from other sides: its part of the
     // vector sum may cancel (cancellation_loss); split the receiver while that loss exceeds
@@ -258,6 +256,14 @@ class FcrSolver {
   // S = Σ B_f A_f per element (W): what an isotropic cluster radiates. Kept only for the isotropic
   // transfer (the vector transfer never reads it).
   std::vector<Rgb> scalar_power_;
+  // The source-side isotropic remainder (S − |P⃗|)/4 per channel (vector_transfer.h,
+  // cluster_intensity_pi): what a folded cluster's P⃗ cancels, radiated uniformly by its point
+  // links. Zero for planar elements and for the isotropic transfer (which radiates S/4 anyway).
+  std::vector<Rgb> remainder_;
+  void set_remainder(uint32_t e) {
+    if (isotropic_ || is_planar(h_.kind[e])) return;
+    for (int ch = 0; ch < 3; ++ch) remainder_[e][ch] = source_remainder(scalar_power_[e][ch], power_[e][ch]);
+  }
   // Non-planar receivers: Σ over the links arriving at the element of |Ẽ_link| (luminance), and
   // that pushed down the hierarchy like Ẽ. Against |Ẽ| it measures the irradiance the vector sum
   // cancels (cancellation_loss).
@@ -377,11 +383,12 @@ void FcrSolver::pull(double& reflected_power) {
       for (uint32_t k = 0; k < h_.child_count[e]; ++k) {
         const uint32_t c = h_.first_child[e] + k;
         for (int ch = 0; ch < 3; ++ch) p[ch] += power_[c][ch];
-        if (isotropic_) scalar += scalar_power_[c];
+        scalar += scalar_power_[c];
         weighted += estimate_[c] * h_.moments[c].area_m2;
       }
       power_[e] = p;
       scalar_power_[e] = scalar;
+      set_remainder(e);
       estimate_[e] = m.area_m2 > 0 ? weighted / m.area_m2 : 0.0f;
       continue;
     }
@@ -392,22 +399,30 @@ void FcrSolver::pull(double& reflected_power) {
       for (int ch = 0; ch < 3; ++ch) {
         const float reflected = m.reflectance_area[ch] * face_irradiance(n, irradiance[ch], ambient[ch]);
         power_[e][ch] = m.emitted_power_vector[ch] + reflected * n;
-        if (isotropic_) scalar_power_[e][ch] = m.emitted_power_w[ch] + reflected;
+        scalar_power_[e][ch] = m.emitted_power_w[ch] + reflected;
         reflected_power += kLuminance[ch] * reflected;
       }
     } else {
       for (int ch = 0; ch < 3; ++ch) {
-        power_[e][ch] = m.emitted_power_vector[ch] + m.reflectance_moment[ch] * irradiance[ch] +
-                        ambient[ch] * m.reflectance_vector_area[ch];
+        const float reflected = frontier_reflected_power(m, ch, irradiance[ch]) + ambient[ch] * m.reflectance_area[ch];
+        // M·Ẽ = Σ ρA n (n·Ẽ) counts a face turned away from Ẽ (n·Ẽ < 0) as if it reflected
+        // toward Ẽ: two back-to-back faces give twice the front face's P⃗. No set of faces can
+        // radiate a power vector longer than its scalar power, so the reflected part is scaled
+        // down to |P⃗_refl| ≤ S_refl (which makes that example exact). Without this a folded
+        // frontier cluster amplifies the light it receives and the solve diverges.
+        Vec3f reflected_vector = m.reflectance_moment[ch] * irradiance[ch] + ambient[ch] * m.reflectance_vector_area[ch];
+        const float length = reflected_vector.norm();
+        if (length > reflected) reflected_vector *= reflected / length;
+        power_[e][ch] = m.emitted_power_vector[ch] + reflected_vector;
+        scalar_power_[e][ch] = m.emitted_power_w[ch] + reflected;
         if (!isotropic_) {
           reflected_power += kLuminance[ch] * (m.reflectance_vector_area[ch].dot(irradiance[ch]) +
                                                ambient[ch] * m.reflectance_area[ch]);
           continue;
         }
-        const float reflected = frontier_reflected_power(m, ch, irradiance[ch]) + ambient[ch] * m.reflectance_area[ch];
-        scalar_power_[e][ch] = m.emitted_power_w[ch] + reflected;
         reflected_power += kLuminance[ch] * reflected;
       }
+      set_remainder(e);
     }
     estimate_[e] = frontier_estimate(e, irradiance, ambient);
   }
@@ -451,7 +466,7 @@ size_t FcrSolver::solve(double& reflected_power) {
           if (isotropic_ && link.kind == LinkKind::kPoint)
             gather_isotropic_link(link, scalar_power_[s], one);
           else
-            gather_link(link, power_[s], h_.moments[s].area_m2, normal, one);
+            gather_link(link, power_[s], h_.moments[s].area_m2, normal, remainder_[s], one);
           for (int c = 0; c < 3; ++c) sum[c] += one[c];
           if (!planar)
             for (int c = 0; c < 3; ++c) {
@@ -627,6 +642,7 @@ FcrResult FcrSolver::run() {
   result.irradiance = total_;
   result.ambient_irradiance = ambient_total_;
   result.power = power_;
+  result.source_remainder = remainder_;
   result.hierarchy = std::move(h_);
   return result;
 }

@@ -89,6 +89,10 @@ struct FcrResult {
   // What a face of element e (normal n, reflectance per channel) receives, channel c (W/m²).
   float face_irradiance(uint32_t e, const Vec3f& n, int c) const;
   std::vector<ChannelVectors> power;       // per element: P⃗ at the end
+  // per element: the source-side isotropic remainder (S − |P⃗|)/4 per channel (W), radiated by a
+  // point link on top of max(0, P⃗·d̂): π × intensity = cluster_intensity_pi(power, d̂, remainder)
+  // (vector_transfer.h). Zero for planar elements.
+  std::vector<Rgb> source_remainder;
 };
 
 inline float FcrResult::face_irradiance(uint32_t e, const Vec3f& n, int c) const {

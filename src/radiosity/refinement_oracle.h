@@ -28,8 +28,13 @@
 //    inexact_link_penalty (default 8): an exact link's actual error is a small fraction of the
 //    power it carries, an inexact one may lose all of it (measured on the Cornell box, see
 //    face_cluster_radiosity.h);
-//  • a cluster of flatness |N|/A < 0.5 is never linked while it can be split (a closed
-//    cluster has P⃗ ≈ 0 at any uniform radiosity), however weak the link.
+//  • a folded cluster (flatness |N|/A < 0.5; a closed one has P⃗ ≈ 0 at any uniform radiosity)
+//    is bounded like any other: since A_up takes every face as facing the other end, the bound
+//    holds even if the vector model lost all of the link's power, and the solver radiates a
+//    folded source's cancelled power S − |P⃗| isotropically (vector_transfer.h,
+//    cluster_intensity_pi), so such a link loses little. (It used to be never linked while it
+//    could be split: every pair of the classroom's 631 furniture objects was then refined down
+//    to their flat parts, 11.8M links at --error 1e-2.)
 // The bound is taken unoccluded, so partial visibility (0 < V < 1) refines like full visibility;
 // V is only computed for accepted links. A link with V = 0 (or facing away at this level) is kept
 // dormant and re-evaluated in later rounds instead of being dropped for good.

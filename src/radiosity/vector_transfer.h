@@ -14,17 +14,26 @@ Link make_link(const ElementHierarchy& h, uint32_t source, uint32_t receiver, fl
 inline bool is_null_link(const Link& link) { return link.vector.isZero() || (link.kind == LinkKind::kPoint && link.gain <= 0); }
 
 // π × the radiant intensity of a cluster toward the unit direction ω, per channel: the vector
-// model's max(0, P⃗·ω), P⃗ = Σ B_f A_f n_f. Exact for a flat cluster; it radiates only |P⃗| of the
-// cluster's Σ B_f A_f in total, which is why the oracle never links folded clusters. (An
-// isotropic remainder (Σ B_f A_f − |P⃗|)/4 on top conserves that power, but it also shines from
-// faces that face away — through a thin wall into a dark room — and did not change the Cornell
-// box's means measurably: not used.) Solver and final gather both call this.
-inline float cluster_intensity_pi(const Vec3f& power, const Vec3f& omega) { return std::max(0.0f, power.dot(omega)); }
+// model's max(0, P⃗·ω), P⃗ = Σ B_f A_f n_f, plus the source-side isotropic remainder
+// `remainder` = (S − |P⃗|)/4 (S = Σ B_f A_f; FcrResult::source_remainder). The vector part alone
+// radiates |P⃗| in total (∫ max(0, P⃗·ω)/π dω = |P⃗|), which is all of S for a flat cluster but
+// nothing for a closed one of uniform radiosity (P⃗ = 0); the remainder radiates the missing
+// S − |P⃗| uniformly (∫ (S − |P⃗|)/(4π) dω), so a folded source conserves its power. It is small
+// where it could leak: a closed box lit on one side has S = |P⃗| (the dark faces add nothing to
+// either), so nothing shines from its dark side. Solver and final gather both call this.
+inline float cluster_intensity_pi(const Vec3f& power, const Vec3f& omega, float remainder = 0.0f) {
+  return std::max(0.0f, power.dot(omega)) + remainder;
+}
+
+// The source-side remainder (S − |P⃗|)/4 of one channel (see above); 0 for a planar source.
+inline float source_remainder(float scalar_power_w, const Vec3f& power) {
+  return 0.25f * std::max(0.0f, scalar_power_w - power.norm());
+}
 
 // Ẽ_r += transfer(P⃗_s), per channel. P⃗_s is the source's power vector, A_s and n_s its area
-// and (planar) normal.
+// and (planar) normal, `remainder` its source-side isotropic remainder (point links only).
 inline void gather_link(const Link& link, const ChannelVectors& source_power, float source_area_m2,
-                        const Vec3f& source_normal, ChannelVectors& irradiance) {
+                        const Vec3f& source_normal, const Rgb& remainder, ChannelVectors& irradiance) {
   if (link.kind == LinkKind::kPolygon) {
     const float inv_area = source_area_m2 > 0 ? 1.0f / source_area_m2 : 0.0f;
     for (int c = 0; c < 3; ++c) {
@@ -33,10 +42,16 @@ inline void gather_link(const Link& link, const ChannelVectors& source_power, fl
     }
   } else {
     for (int c = 0; c < 3; ++c) {
-      const float toward = cluster_intensity_pi(source_power[c], link.vector);
+      const float toward = cluster_intensity_pi(source_power[c], link.vector, remainder[c]);
       irradiance[c] -= (link.gain * toward) * link.vector;
     }
   }
+}
+
+// The same without a source-side remainder (the pure vector model).
+inline void gather_link(const Link& link, const ChannelVectors& source_power, float source_area_m2,
+                        const Vec3f& source_normal, ChannelVectors& irradiance) {
+  gather_link(link, source_power, source_area_m2, source_normal, Rgb::Zero(), irradiance);
 }
 
 // The same for a point link from an isotropic (volume) cluster (ClusterTransfer::kIsotropic):

@@ -83,7 +83,15 @@ TEST(FcrVectorModel, ClosedSphereClusterIsRefinedNeverLinkedAsOne) {
       const bool on_sphere = scene.mesh.object[h.face_order[h.first_face[e]]] == 2;
       if (!on_sphere) continue;
       ++sphere_links;
-      EXPECT_LT(h.face_total[e], o.triangle_count) << "a link uses the whole sphere as one element";
+      // The oracle may link the whole sphere only where the link's error cannot show: into a
+      // receiver that reflects nothing (the light, ρ = 0: link_power_bound is 0 there). Any link
+      // the sphere gathers light through, or that lights a reflecting surface, must be refined.
+      if (h.face_total[e] == o.triangle_count) {
+        const uint32_t other = e == link.source ? link.receiver : link.source;
+        const bool into_black = e == link.source && h.moments[other].reflectance_area.isZero();
+        EXPECT_TRUE(into_black) << "a link " << link.source << " -> " << link.receiver
+                                << " uses the whole sphere as one element";
+      }
       // Every element of the sphere that carries light has its faces within a cone narrower
       // than a hemisphere or the link is negligible; the whole sphere's cone is the full sphere.
     }
