@@ -370,16 +370,20 @@ double expect_surfaces_within_5_percent(const char* scene, const std::vector<Sur
 // The comparison the issue asks for, at the automatic camera (inside the room: scene_framing.h):
 // 48 × 48 pixels, fcr at --error 1e-3 (5× coarser than the default), the path tracer at 256
 // samples per pixel so that its per-surface means carry < 1.5% noise (checked per surface).
-// DISABLED: fcr does not finish in time, nor agree. Measured on this 2-core machine at load 7-13:
-// the classroom (9,253 triangles, 18,506 after two-sided doubling) at --error 1e-2 --rays 4
-// --display flat took 1,218 s wall (refine 1,151 s, 13.65 M links, 89,659 elements, peak 6.8 GB),
-// and its image's mean is 29% below the path tracer's (facerad compare: ratio of means 0.70-0.72);
-// at --error 1e-3 it was still refining after 15 min. Enable when fcr solves these in seconds.
-TEST(MgfCompare, DISABLED_ClassroomFcrMatchesThePathTracerPerSurface) {
+// The classroom's path tracer runs 1024 samples per pixel: at 256 its noisiest surfaces' standard
+// errors were 1.8-2.2% and none passed the 1.5% bar. Measured on this 2-core machine (load 3-5)
+// after folded clusters got a finite oracle bound, a source-side isotropic remainder and
+// |P⃗_refl| ≤ S_refl (face_cluster_radiosity.cpp): fcr 3.7 s wall for the whole command (150k
+// links, 287 MB), the path tracer 5.2 s; judged: wit −2.5%, lichtgrijsgroenbruin −3.8%,
+// tafelbladwit +0.8%. NOT judged (reference noise > 1.5%), and outside 5%: blauwerlichtgrijs
+// −7.9%, lichtgrijsblauw −5.4%, the chair backs stoelleuningkleur −51% (42 px) and table legs
+// −49% (4 px): small furniture is still dark. Before the fix: 11.8M links, 239 s of refinement
+// and 9.1 GB at --error 1e-2, and the image 28% darker than the path tracer's.
+TEST(MgfCompare, ClassroomFcrMatchesThePathTracerPerSurface) {
   REQUIRE_SHARED_MGF();
   double fcr_seconds = 0, path_seconds = 0;
   const auto surfaces = compare_fcr_with_path_tracer(shared_mgf() / "salon" / "classroom.mgf", 48, 48,
-                                                     "--error 1e-3", 256, scratch_dir(), &fcr_seconds, &path_seconds);
+                                                     "--error 1e-3", 1024, scratch_dir(), &fcr_seconds, &path_seconds);
   std::printf("classroom: fcr %.2f s, path tracer %.2f s (wall, whole command)\n", fcr_seconds, path_seconds);
   expect_surfaces_within_5_percent("classroom", surfaces, 30);
 }
