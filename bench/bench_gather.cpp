@@ -5,9 +5,12 @@
 // pictures (DIR/cornell-{pathtraced,gather,smooth,flat}.png: 1024 spp reference, 16 pixel
 // samples each).
 //   build/bench/bench_gather [--images DIR] [--statue N | --no-statue] [--share S] [--roulette R] [--trust]
-//                            [--size WxH] [extra_scene ...]
+//                            [--size WxH] [--repeat N] [--compare] [extra_scene ...]
+// --repeat N: the gather's wall and CPU time are the median of N runs after one solve.
+// --compare: also time the single-ray gather (GatherOptions::packet_rays off), interleaved.
 // --size WxH: the resolution of the statue room and the extra scenes (default 1920x1080).
 // --share S: GatherOptions::traced_share (0 = re-evaluate every link, the slow exact gather).
+#include <algorithm>
 #include <cstdio>
 #include <ctime>
 #include <cstdlib>
@@ -37,6 +40,8 @@ namespace {
 float g_share = GatherOptions{}.traced_share;
 float g_roulette = GatherOptions{}.roulette_share;
 bool g_trust = false;
+int g_repeat = 1;
+bool g_compare = false;
 
 void bench_scene(Scene scene, int width, int height, const char* images) {
   Timer timer;
@@ -54,22 +59,43 @@ void bench_scene(Scene scene, int width, int height, const char* images) {
   options.traced_share = g_share;
   options.roulette_share = g_roulette;
   GatherStats stats;
-  timer.reset();
-  const std::clock_t cpu_start = std::clock();  // process CPU time, all threads: honest under load
-  Image image = render_gather(scene, rays, camera, result, options, &stats);
-  const double gather = timer.seconds();
-  const double gather_cpu = double(std::clock() - cpu_start) / CLOCKS_PER_SEC;
+  // The median of g_repeat gathers (wall and CPU each), so one run disturbed by other jobs on
+  // the machine does not decide the figure.
+  std::vector<double> walls, cpus, single_walls, single_cpus;
+  for (int run = 0; run < std::max(1, g_repeat); ++run) {
+    // --compare: single-ray gathers interleaved with the packet ones, under the same load.
+    for (int packets = g_compare ? 0 : 1; packets < 2; ++packets) {
+      options.packet_rays = packets == 1;
+      timer.reset();
+      const std::clock_t cpu_start = std::clock();  // process CPU time, all threads: honest under load
+      Image image = render_gather(scene, rays, camera, result, options, &stats);
+      (packets ? walls : single_walls).push_back(timer.seconds());
+      (packets ? cpus : single_cpus).push_back(double(std::clock() - cpu_start) / CLOCKS_PER_SEC);
+    }
+  }
+  if (g_compare) {
+    std::sort(single_walls.begin(), single_walls.end());
+    std::sort(single_cpus.begin(), single_cpus.end());
+    std::printf("  single rays (GatherOptions::packet_rays off), median of %zu: %.3f s wall, %.3f s CPU\n",
+                single_walls.size(), single_walls[single_walls.size() / 2], single_cpus[single_cpus.size() / 2]);
+  }
+  std::sort(walls.begin(), walls.end());
+  std::sort(cpus.begin(), cpus.end());
+  const double gather = walls[walls.size() / 2];
+  const double gather_cpu = cpus[cpus.size() / 2];
   std::printf("%s: %zu triangles, bvh+cluster %.2f s, solve %.2f s (%zu elements, %zu links: %zu traced, %zu folded "
               "at share %g, roulette %g%s)\n",
               scene.path.c_str(), scene.mesh.triangle_count(), prep, solve, result.hierarchy.element_count(),
               result.links.size(), stats.traced_links, stats.folded_links, double(g_share), double(g_roulette),
               g_trust ? ", V=1 links trusted" : "");
-  std::printf("  gather %dx%d 1 spp 1 ray/link: %.3f s wall, %.3f s CPU (setup %.3f s, pixels %.3f s); "
-              "%.2f M primary rays/s, %.2f M visibility rays/s (%.1f per pixel)\n",
-              width, height, gather, gather_cpu, stats.setup_seconds, stats.render_seconds,
+  std::printf("  gather %dx%d 1 spp 1 ray/link, median of %zu: %.3f s wall, %.3f s CPU (last run: setup %.3f s, "
+              "pixels %.3f s); %.2f M primary rays/s, %.2f M visibility rays/s wall (%.1f per pixel); "
+              "per CPU-second: %.2f M primary + visibility rays\n",
+              width, height, walls.size(), gather, gather_cpu, stats.setup_seconds, stats.render_seconds,
               1e-6 * double(stats.primary_rays) / stats.render_seconds,
               1e-6 * double(stats.visibility_rays) / stats.render_seconds,
-              double(stats.visibility_rays) / double(stats.primary_rays));
+              double(stats.visibility_rays) / double(stats.primary_rays),
+              1e-6 * double(stats.primary_rays + stats.visibility_rays) / gather_cpu);
   std::fflush(stdout);
   if (!images) return;
   camera.width = camera.height = 256;
@@ -101,6 +127,8 @@ int main(int argc, char** argv) {
     else if (!std::strcmp(argv[i], "--share") && i + 1 < argc) g_share = float(std::atof(argv[++i]));
     else if (!std::strcmp(argv[i], "--roulette") && i + 1 < argc) g_roulette = float(std::atof(argv[++i]));
     else if (!std::strcmp(argv[i], "--trust")) g_trust = true;
+    else if (!std::strcmp(argv[i], "--repeat") && i + 1 < argc) g_repeat = std::atoi(argv[++i]);
+    else if (!std::strcmp(argv[i], "--compare")) g_compare = true;
     else if (!std::strcmp(argv[i], "--size") && i + 1 < argc) std::sscanf(argv[++i], "%dx%d", &width, &height);
     else extra.push_back(argv[i]);
   }

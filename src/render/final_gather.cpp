@@ -2,6 +2,7 @@
 
 #include <tbb/blocked_range.h>
 #include <tbb/blocked_range2d.h>
+#include <tbb/enumerable_thread_specific.h>
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
@@ -34,13 +35,19 @@ std::array<float, 3> barycentric(const std::array<Vec3f, 3>& t, const Vec3f& p) 
   return {1.0f - b1 - b2, b1, b2};
 }
 
+// A cluster source's isotropic remainder (S − |P⃗|)/4 (FcrResult::source_remainder): what the
+// solver radiates from it on top of max(0, P⃗·d̂); zero for planar sources and older results.
+Rgb source_remainder_of(const FcrResult& result, uint32_t s) {
+  return s < result.source_remainder.size() ? result.source_remainder[s] : Rgb::Zero();
+}
+
 // A link's vector irradiance at its receiver in the solution (exactly what the solver gathers).
 ChannelVectors solver_link_irradiance(const FcrResult& result, const Link& link) {
   const ElementHierarchy& h = result.hierarchy;
   const uint32_t s = link.source;
   const Vec3f normal = is_planar(h.kind[s]) ? h.face_normal[h.node[s]] : Vec3f::Zero();
   ChannelVectors e = zero_channel_vectors();
-  gather_link(link, result.power[s], h.moments[s].area_m2, normal, e);
+  gather_link(link, result.power[s], h.moments[s].area_m2, normal, source_remainder_of(result, s), e);
   return e;
 }
 
@@ -169,6 +176,21 @@ GatherContext make_gather_context(const Scene& scene, const FcrResult& result, c
 
   c.triangle_element = triangle_elements(h, nf);
 
+  if (options.source_tables && h.face_area_prefix.size() == h.face_order.size() + 1) {
+    const TriangleMesh& mesh = scene.mesh;
+    c.source_faces.resize(h.face_order.size());
+    tbb::parallel_for(tbb::blocked_range<size_t>(0, h.face_order.size()), [&](const tbb::blocked_range<size_t>& b) {
+      for (size_t i = b.begin(); i < b.end(); ++i) {
+        const uint32_t f = h.face_order[i];
+        SourceFace& r = c.source_faces[i];
+        r.area_prefix_end = h.face_area_prefix[i + 1];
+        r.p0 = mesh.corner(f, 0), r.p1 = mesh.corner(f, 1), r.p2 = mesh.corner(f, 2);
+        r.normal = h.face_normal[f];
+        r.triangle = f;
+      }
+    });
+  }
+
   c.planar_radiosity.assign(ne, Rgb::Zero());
   for (uint32_t e = 0; e < ne; ++e) {
     if (!is_planar(h.kind[e])) continue;
@@ -217,7 +239,12 @@ Rgb unoccluded_transfer(const GatherContext& context, const Link& link, const Ve
     if (!(radiosity.maxCoeff() > 0.0f)) return Rgb::Zero();
     const std::array<Vec3f, 3>& tri = h.corners[s];
     const Vec3f& ns = h.face_normal[h.node[s]];
-    if (!(ns.dot(x - tri[0]) > 0.0f)) return Rgb::Zero();  // x is behind the one-sided source
+    // x behind the one-sided source sends nothing, and so does a source in x's own plane (a
+    // neighbouring element of the same floor): its cosine at the source is 0, but float round-off
+    // of the corners left tiny positive form factors (2e-7 of radiance in the shadow test's umbra).
+    // 1e-5 rad of elevation is far below anything a source at a real angle sends.
+    const Vec3f to_x = x - tri[0];
+    if (!(ns.dot(to_x) > 1e-5f * to_x.norm())) return Rgb::Zero();
     const Vec3d xd = x.cast<double>(), nd = n.cast<double>();
     const Vec3d in[3] = {tri[0].cast<double>(), tri[1].cast<double>(), tri[2].cast<double>()};
     // Clip to x's front half-space only when the source straddles it (the common case, a source
@@ -240,86 +267,164 @@ Rgb unoccluded_transfer(const GatherContext& context, const Link& link, const Ve
   const float r2 = d.squaredNorm();
   if (!(r2 > 0.0f)) return Rgb::Zero();
   const Vec3f dir = d / std::sqrt(r2);
+  // A cluster whose centroid lies in x's own plane (coplanar faces of the same floor, which the
+  // solver may link to it) is seen edge-on: nothing, not round-off times its remainder (the same
+  // 1e-5 rad as for planar sources above).
   const float cos_receiver = -dir.dot(n);
-  if (!(cos_receiver > 0.0f)) return Rgb::Zero();
+  if (!(cos_receiver > 1e-5f)) return Rgb::Zero();
   const float gain = cos_receiver / (kPi * r2 + h.moments[s].area_m2);
+  const Rgb remainder = source_remainder_of(result, s);
   Rgb transfer;
   for (int ch = 0; ch < 3; ++ch)
-    transfer[ch] = gain * cluster_intensity_pi(result.power[s][ch], dir);
+    transfer[ch] = gain * cluster_intensity_pi(result.power[s][ch], dir, remainder[ch]);
   return transfer;
 }
 
 // The face of cluster element e holding area fraction u of it: the inverse of its faces' area
-// CDF, as std::upper_bound would find it, but searched from the face a uniform-area guess points
-// to, widening by doubling: a few cache lines per sample instead of log2(faces) scattered ones
-// (a statue's cluster has 10^5 faces; this search was a fifth of the gather's time).
-uint32_t face_at_area_fraction(const ElementHierarchy& h, uint32_t e, float u) {
+// CDF (the first slot whose inclusive prefix exceeds the target), as std::upper_bound would find
+// it, but searched from the slot a uniform-area guess points to, widening by doubling: a record
+// or two per sample instead of log2(faces) scattered ones (a statue's cluster has 10^5 faces).
+const SourceFace& face_at_area_fraction(const GatherContext& c, uint32_t e, float u) {
+  const ElementHierarchy& h = c.result->hierarchy;
   const uint32_t lo = h.first_face[e], hi = lo + h.face_total[e];
-  const double* prefix = h.face_area_prefix.data();
-  const double target = prefix[lo] + double(u) * (prefix[hi] - prefix[lo]);
-  // Bracket [a, b) with prefix[a] <= target < prefix[b] (b = hi: the last face, for round-off).
-  uint32_t a = lo + std::min(hi - lo - 1, uint32_t(double(u) * double(hi - lo))), b;
-  if (prefix[a] <= target) {
-    uint32_t step = 1;
-    b = a + 1;
-    while (b < hi && prefix[b] <= target) a = b, step *= 2, b = std::min(hi, a + step);
+  const SourceFace* faces = c.source_faces.data();
+  const double base = h.face_area_prefix[lo];
+  const double target = base + double(u) * (h.face_area_prefix[hi] - base);
+  const auto beyond = [target](const SourceFace& f) { return f.area_prefix_end > target; };
+  uint32_t guess = lo + std::min(hi - lo - 1, uint32_t(double(u) * double(hi - lo)));
+  // Bracket the answer: search [first, last), whose faces[last] is beyond (or last = hi − 1,
+  // the last face, when round-off leaves the target at the very end).
+  uint32_t first, last;
+  if (!beyond(faces[guess])) {
+    uint32_t a = guess, b = guess + 1, step = 1;  // faces[a] not beyond
+    while (b < hi && !beyond(faces[b])) a = b, step *= 2, b = std::min(hi, a + step);
+    last = std::min(b, hi - 1);
+    first = std::min(a + 1, last);
   } else {
-    uint32_t step = 1;
-    b = a;
-    a = b - 1;  // b > lo here: prefix[lo] <= target always
-    while (a > lo && prefix[a] > target) b = a, step *= 2, a = a - lo > step ? a - step : lo;
+    uint32_t b = guess, step = 1;  // faces[b] beyond
+    for (;;) {
+      if (b == lo) { first = last = lo; break; }
+      const uint32_t a = b - lo >= step ? b - step : lo;
+      if (!beyond(faces[a])) { first = a + 1, last = b; break; }
+      b = a, step *= 2;
+    }
   }
-  const uint32_t slot = uint32_t(std::upper_bound(prefix + a + 1, prefix + b, target) - prefix) - 1;
-  return h.face_order[std::min(slot, hi - 1)];
+  const SourceFace* found = std::partition_point(faces + first, faces + last, [&](const SourceFace& f) { return !beyond(f); });
+  return *found;
 }
 
-// A point on source element s for a visibility ray from x: uniform by area on a planar element;
-// on a cluster, on a face (by area) whose normal has a positive component toward x, retried a
-// few times (a face turned away is hidden by the cluster itself), as ElementHierarchy::sample_point.
-SurfaceSample source_point(const ElementHierarchy& h, uint32_t s, const Vec3f& facing, Pcg32& rng) {
+// A point on cluster source s for a visibility ray from x: on a face (by area) whose normal has a
+// positive component toward x (`facing` = x − centroid), by rejection: only those faces can send
+// x light. When none is found in kFacingAttempts draws (the facing faces are under ~1/4 of the
+// cluster's area... to 1e-2 of it: (1 − f)^16), the sample is returned with triangle =
+// kInvalidIndex and counts as blocked: a face turned away from x sends it nothing, whereas a ray
+// to it could pass (a receiver coplanar with a cluster of lit floor and lamp got the lamp's light
+// through the occluder that way). 16 draws: for a statue seen from one side (f ≈ 1/2) a sample is
+// lost once in 65,000; the retries are a cache line each and rare.
+constexpr int kFacingAttempts = 16;
+SurfaceSample source_point(const GatherContext& c, uint32_t s, const Vec3f& facing, Pcg32& rng) {
   float u0 = rng.next_float();
   const float u1 = rng.next_float(), u2 = rng.next_float();
-  uint32_t f = kInvalidIndex;
-  for (int attempt = 0; attempt < 4; ++attempt) {
-    f = face_at_area_fraction(h, s, u0);
-    if (h.face_normal[f].dot(facing) > 0.0f) break;
+  for (int attempt = 0; attempt < kFacingAttempts; ++attempt) {
+    const SourceFace& f = face_at_area_fraction(c, s, u0);
+    if (f.normal.dot(facing) > 0.0f)
+      return SurfaceSample{triangle_point(f.p0, f.p1, f.p2, u1, u2), f.normal, f.triangle};
     u0 += 0.6180339887f;  // golden-ratio rotation: a deterministic re-draw
     u0 -= std::floor(u0);
   }
-  const TriangleMesh& mesh = *h.mesh;
-  return SurfaceSample{triangle_point(mesh.corner(f, 0), mesh.corner(f, 1), mesh.corner(f, 2), u1, u2),
-                       h.face_normal[f], f};
+  return SurfaceSample{Vec3f::Zero(), Vec3f::Zero(), kInvalidIndex};
 }
 
-// One link re-evaluated at x: its unoccluded transfer times the fraction of k rays from x to
-// points on its source that arrive (no rays when the transfer is zero, or the link is trusted).
-Rgb traced_link_irradiance(const GatherContext& context, const RayScene& rays, const Link& link, const Vec3f& x, const Vec3f& n, int k, const GatherOptions& options, Pcg32& rng,
-                           size_t& visibility_rays, std::span<SurfaceSample> from, std::span<SurfaceSample> to) {
+// Where a traced link's visibility rays go. The scalar gather (gather_irradiance) casts them at
+// once; the tile gather (render_gather) with packet_rays queues them and casts a whole tile's at
+// the end, sorted by link so that one packet holds the rays of one link from neighbouring pixels.
+// An end with triangle = kInvalidIndex (source_point found no face facing x) is blocked.
+//   visible(light, from, to, key): `light` arrives at x in full if every segment from → to[i]
+//   is free; returns the part known now (cast rays, or the segments that need no ray); a queued
+//   ray carries light / k and is added to the sample's irradiance once it is found free.
+struct ImmediateVisibility {
+  const RayScene& rays;
+  Rgb operator()(const Rgb& light, const SurfaceSample& from, std::span<const SurfaceSample> to, uint32_t) const {
+    size_t visible = 0;
+    for (const SurfaceSample& end : to)
+      visible += end.triangle != kInvalidIndex && segment_unoccluded(rays, from, end) ? 1 : 0;
+    return light * (float(visible) / float(to.size()));
+  }
+};
+
+// A queued visibility ray: its camera sample, the light it brings if free, and the link it serves.
+struct PendingRay {
+  uint32_t key;     // link index: the sort key
+  uint32_t sample;  // index of the camera sample in its batch
+  Rgb light;
+};
+
+struct QueuedVisibility {
+  const RayScene& rays;
+  uint32_t sample;
+  std::vector<PendingRay>& pending;
+  std::vector<RayScene::OcclusionRay>& queries;
+  Rgb operator()(const Rgb& light, const SurfaceSample& from, std::span<const SurfaceSample> to, uint32_t key) const {
+    // The segment of segment_unoccluded (visibility.h): each end lifted off its face toward the
+    // other, t in (0, 1) spanning exactly the lifted segment, the two faces never occluding.
+    const float eps = rays.epsilon();
+    const Rgb share = light / float(to.size());
+    Rgb now = Rgb::Zero();
+    for (const SurfaceSample& b : to) {
+      if (b.triangle == kInvalidIndex) continue;  // no face of the source faces x: blocked
+      const Vec3f d = b.position - from.position;
+      const Vec3f start = from.position + (from.normal.dot(d) >= 0.0f ? eps : -eps) * from.normal;
+      const Vec3f end = b.position + (b.normal.dot(d) <= 0.0f ? eps : -eps) * b.normal;
+      const Vec3f direction = end - start;
+      if (!(direction.squaredNorm() > eps * eps)) {  // coincident points: nothing between
+        now += share;
+        continue;
+      }
+      pending.push_back(PendingRay{key, sample, share});
+      queries.push_back(RayScene::OcclusionRay{start, direction, 0.0f, 1.0f, from.triangle, b.triangle});
+    }
+    return now;
+  }
+};
+
+// One link re-evaluated at x: its unoccluded transfer (over `divisor`) through the fraction of k
+// rays from x to points on its source that arrive (no rays when the transfer is zero, or the link
+// is trusted).
+template <class Visibility>
+Rgb traced_link_irradiance(const GatherContext& context, uint32_t link_index, const SurfaceSample& from, int k,
+                           float divisor, const GatherOptions& options, Pcg32& rng, size_t& visibility_rays,
+                           std::span<SurfaceSample> to, const Visibility& visible) {
   const ElementHierarchy& h = context.result->hierarchy;
+  const Link& link = context.result->links[link_index];
   const uint32_t s = link.source;
-  Rgb contribution = unoccluded_transfer(context, link, x, n);
+  const Vec3f& x = from.position;
+  Rgb contribution = unoccluded_transfer(context, link, x, from.normal) / divisor;
   if (!(contribution.maxCoeff() > 0.0f) || (options.trust_unoccluded_links && link.visibility >= 1.0f))
     return contribution;
   if (is_planar(h.kind[s])) {
     const std::array<Vec3f, 3>& tri = h.corners[s];
     sample_triangle(tri[0], tri[1], tri[2], h.face_normal[h.node[s]], h.node[s], rng, to.first(size_t(k)));
+    visibility_rays += size_t(k);
   } else {
     const Vec3f facing = x - h.centroid[s];
-    for (int i = 0; i < k; ++i) to[i] = source_point(h, s, facing, rng);
+    for (int i = 0; i < k; ++i) {
+      to[i] = source_point(context, s, facing, rng);
+      visibility_rays += to[i].triangle != kInvalidIndex ? 1 : 0;
+    }
   }
-  visibility_rays += size_t(k);
-  return contribution * unoccluded_fraction(rays, from.first(size_t(k)), to.first(size_t(k)));
+  return visible(contribution, from, to.first(size_t(k)), link_index);
 }
 
-}  // namespace
-
-Rgb gather_irradiance(const GatherContext& context, const RayScene& rays, uint32_t t, uint32_t leaf, const Vec3f& x,
-                      const Vec3f& n, const GatherOptions& options, Pcg32& rng, size_t& visibility_rays) {
+// The irradiance at x before the final clamp: the folded links, the traced ones and the roulette
+// picks; what `visible` queues arrives later.
+template <class Visibility>
+Rgb gather_links(const GatherContext& context, uint32_t t, uint32_t leaf, const Vec3f& x, const Vec3f& n,
+                 const GatherOptions& options, Pcg32& rng, size_t& visibility_rays, const Visibility& visible) {
   const FcrResult& result = *context.result;
   const ElementHierarchy& h = result.hierarchy;
   const int k = std::clamp(options.rays_per_link, 1, kMaxRaysPerLink);
-  std::array<SurfaceSample, kMaxRaysPerLink> from, to;
-  for (int i = 0; i < k; ++i) from[i] = SurfaceSample{x, n, t};
+  std::array<SurfaceSample, kMaxRaysPerLink> to;
+  const SurfaceSample from{x, n, t};
 
   // The folded links: the solver's vector irradiance, received with this point's normal.
   Rgb irradiance;
@@ -328,8 +433,8 @@ Rgb gather_irradiance(const GatherContext& context, const RayScene& rays, uint32
   for (uint32_t r = leaf; r != kInvalidIndex; r = h.parent[r]) {
     const uint32_t begin = context.link_begin[r], roulette = context.roulette_begin[r], end = context.link_begin[r + 1];
     for (uint32_t li = begin; li < roulette; ++li)
-      irradiance += traced_link_irradiance(context, rays, result.links[context.link_order[li]], x, n, k, options, rng,
-                                           visibility_rays, from, to);
+      irradiance += traced_link_irradiance(context, context.link_order[li], from, k, 1.0f, options, rng,
+                                           visibility_rays, to, visible);
     // Roulette (folded links, each traced with its own probability p < 1): the next chosen
     // candidate is the first whose cumulative hazard passes base + an exponential variate. Chosen,
     // a link adds (traced − solver)/p, so its expected contribution is the traced one (unbiased).
@@ -339,16 +444,23 @@ Rgb gather_irradiance(const GatherContext& context, const RayScene& rays, uint32
       const double* hazard = context.roulette_hazard.data();
       li = uint32_t(std::upper_bound(hazard + li, hazard + end, target) - hazard);
       if (li == end) break;
-      const Link& link = result.links[context.link_order[li]];
-      Rgb contribution = traced_link_irradiance(context, rays, link, x, n, k, options, rng, visibility_rays, from, to);
-      const ChannelVectors solver = solver_link_irradiance(result, link);
-      for (int ch = 0; ch < 3; ++ch) contribution[ch] -= n.dot(solver[ch]);
-      irradiance += contribution / context.trace_probability[li];
+      const uint32_t link_index = context.link_order[li];
+      const float p = context.trace_probability[li];
+      irradiance += traced_link_irradiance(context, link_index, from, k, p, options, rng, visibility_rays, to, visible);
+      const ChannelVectors solver = solver_link_irradiance(result, result.links[link_index]);
+      for (int ch = 0; ch < 3; ++ch) irradiance[ch] -= n.dot(solver[ch]) / p;
       base = hazard[li];
       ++li;
     }
   }
-  return irradiance.cwiseMax(0.0f);
+  return irradiance;
+}
+
+}  // namespace
+
+Rgb gather_irradiance(const GatherContext& context, const RayScene& rays, uint32_t t, uint32_t leaf, const Vec3f& x,
+                      const Vec3f& n, const GatherOptions& options, Pcg32& rng, size_t& visibility_rays) {
+  return gather_links(context, t, leaf, x, n, options, rng, visibility_rays, ImmediateVisibility{rays}).cwiseMax(0.0f);
 }
 
 Rgb gather_radiance(const GatherContext& context, const RayScene& rays, uint32_t t, const Vec3f& x,
@@ -362,6 +474,46 @@ Rgb gather_radiance(const GatherContext& context, const RayScene& rays, uint32_t
   return radiosity / kPi;
 }
 
+namespace {
+
+// One thread's working arrays for the tile gather, reused from tile to tile (no allocation per
+// pixel once they have grown).
+struct TileScratch {
+  std::vector<Vec3f> directions;
+  std::vector<RayHit> hits;
+  std::vector<Rgb> irradiance;  // per camera sample, before the final clamp
+  std::vector<uint8_t> shaded;  // per camera sample: a reflecting front was hit
+  std::vector<PendingRay> pending;
+  std::vector<RayScene::OcclusionRay> queries;
+  std::vector<uint64_t> order;
+  std::vector<RayScene::OcclusionRay> sorted;
+  std::vector<uint8_t> blocked;
+};
+
+// Casts the queued visibility rays, one link's rays together (sorted by link, then sample), and
+// adds the light of the free ones to their samples.
+void cast_pending(const RayScene& rays, TileScratch& s) {
+  const size_t n = s.pending.size();
+  if (n == 0) return;
+  // (link, queue position) packed in one integer: a plain integer sort, no indirection.
+  s.order.resize(n);
+  for (size_t i = 0; i < n; ++i) s.order[i] = uint64_t(s.pending[i].key) << 32 | uint64_t(i);
+  std::sort(s.order.begin(), s.order.end());
+  s.sorted.resize(n);
+  for (size_t i = 0; i < n; ++i) s.sorted[i] = s.queries[uint32_t(s.order[i])];
+  s.blocked.resize(n);
+  rays.occluded_packet(s.sorted, s.blocked);
+  for (size_t i = 0; i < n; ++i)
+    if (!s.blocked[i]) {
+      const PendingRay& ray = s.pending[uint32_t(s.order[i])];
+      s.irradiance[ray.sample] += ray.light;
+    }
+  s.pending.clear();
+  s.queries.clear();
+}
+
+}  // namespace
+
 Image render_gather(const Scene& scene, const RayScene& rays, const Camera& camera, const FcrResult& result,
                     const GatherOptions& options, GatherStats* stats) {
   if (result.hierarchy.face_normal.size() != scene.mesh.triangle_count())
@@ -369,6 +521,7 @@ Image render_gather(const Scene& scene, const RayScene& rays, const Camera& came
   Timer setup;
   const GatherContext context = make_gather_context(scene, result, options);
   const double setup_seconds = setup.seconds();
+  const ElementHierarchy& h = result.hierarchy;
 
   Timer render;
   const int spp = std::max(1, options.pixel_samples);
@@ -376,25 +529,72 @@ Image render_gather(const Scene& scene, const RayScene& rays, const Camera& came
   Image image(camera.width, camera.height, 3);
   const CameraRays camera_rays(camera, spp);
   const float infinity = std::numeric_limits<float>::infinity();
+  // A tile's pixels go through in batches of at most this many camera samples (all of a 16 × 16
+  // tile at up to 4 samples per pixel), and its queued rays are cast when this many wait: the
+  // scratch arrays stay a few hundred kB per thread whatever the sample counts.
+  constexpr size_t kBatchSamples = 1024, kMaxPending = 32768;
+  tbb::enumerable_thread_specific<TileScratch> scratch;
   std::atomic<size_t> primary_total{0}, visibility_total{0};
   tbb::parallel_for(
       tbb::blocked_range2d<int>(0, camera.height, tile, 0, camera.width, tile), [&](const tbb::blocked_range2d<int>& b) {
+        TileScratch& s = scratch.local();
         size_t primary = 0, visibility = 0;
-        for (int y = b.rows().begin(); y < b.rows().end(); ++y) {
-          for (int px = b.cols().begin(); px < b.cols().end(); ++px) {
+        const int x0 = b.cols().begin(), tile_width = b.cols().end() - x0;
+        const int pixel_count = tile_width * (b.rows().end() - b.rows().begin());
+        const int batch_pixels = int(std::max<size_t>(1, kBatchSamples / size_t(spp)));
+        for (int first = 0; first < pixel_count; first += batch_pixels) {
+          const int count = std::min(batch_pixels, pixel_count - first);
+          const size_t samples = size_t(count) * size_t(spp);
+          // Camera rays of the batch, each pixel's jitter from its own stream (as before tiles).
+          s.directions.resize(samples);
+          for (int p = 0; p < count; ++p) {
+            const int px = x0 + (first + p) % tile_width, y = b.rows().begin() + (first + p) / tile_width;
+            Rng camera_rng(uint64_t(y) * uint64_t(camera.width) + uint64_t(px), options.seed ^ 0x67617468ULL);
+            for (int i = 0; i < spp; ++i) s.directions[size_t(p) * spp + i] = camera_rays.direction(px, y, i, camera_rng);
+          }
+          s.hits.resize(samples);
+          if (options.packet_rays) {
+            rays.intersect_packet(camera_rays.eye(), s.directions, 0.0f, infinity, s.hits);
+          } else {
+            for (size_t i = 0; i < samples; ++i)
+              if (!rays.intersect(camera_rays.eye(), s.directions[i], 0.0f, infinity, s.hits[i])) s.hits[i] = RayHit{};
+          }
+          primary += samples;
+          s.irradiance.assign(samples, Rgb::Zero());
+          s.shaded.assign(samples, 0);
+          for (int p = 0; p < count; ++p) {
+            const int px = x0 + (first + p) % tile_width, y = b.rows().begin() + (first + p) / tile_width;
             const uint64_t pixel = uint64_t(y) * uint64_t(camera.width) + uint64_t(px);
-            Rng camera_rng(pixel, options.seed ^ 0x67617468ULL);
             Pcg32 rng(link_seed(pixel, options.seed, 0x676174686572ULL), pixel);
-            Rgb sum = Rgb::Zero();
             for (int i = 0; i < spp; ++i) {
-              RayHit hit;
-              const Vec3f direction = camera_rays.direction(px, y, i, camera_rng);
-              ++primary;
-              if (!rays.intersect(camera_rays.eye(), direction, 0.0f, infinity, hit)) continue;
+              const uint32_t sample = uint32_t(p * spp + i);
+              RayHit& hit = s.hits[sample];
+              if (hit.triangle == kInvalidIndex) continue;
               face_the_viewer(options.twin, hit);  // a two-sided face's back is its twin's front
               if (!hit.front_facing) continue;
-              const Vec3f x = camera_rays.eye() + hit.t * direction;
-              sum += gather_radiance(context, rays, hit.triangle, x, options, rng, visibility);
+              const uint32_t t = hit.triangle;
+              const Vec3f x = camera_rays.eye() + hit.t * s.directions[sample];
+              const uint32_t leaf = context.leaf_at(t, x);
+              s.shaded[sample] = 1;
+              if (leaf == kInvalidIndex || !(h.face_reflectance[t].maxCoeff() > 0.0f)) continue;
+              s.irradiance[sample] =
+                  options.packet_rays
+                      ? gather_links(context, t, leaf, x, h.face_normal[t], options, rng, visibility,
+                                     QueuedVisibility{rays, sample, s.pending, s.queries})
+                      : gather_links(context, t, leaf, x, h.face_normal[t], options, rng, visibility,
+                                     ImmediateVisibility{rays});
+              if (s.pending.size() >= kMaxPending) cast_pending(rays, s);
+            }
+          }
+          cast_pending(rays, s);
+          for (int p = 0; p < count; ++p) {
+            const int px = x0 + (first + p) % tile_width, y = b.rows().begin() + (first + p) / tile_width;
+            Rgb sum = Rgb::Zero();
+            for (int i = 0; i < spp; ++i) {
+              const uint32_t sample = uint32_t(p * spp + i);
+              if (!s.shaded[sample]) continue;
+              const uint32_t t = s.hits[sample].triangle;
+              sum += (h.face_emitted_radiosity[t] + h.face_reflectance[t] * s.irradiance[sample].cwiseMax(0.0f)) / kPi;
             }
             image.set_rgb(px, y, sum / float(spp));
           }

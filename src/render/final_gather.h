@@ -15,8 +15,9 @@
 //  kPolygon links (planar source, uniform radiosity B_s = max(0, n_s·P⃗_s)/A_s): B_s · F(x) with
 //    F(x) the exact point-to-polygon form factor (form_factor.h) of the source clipped to x's
 //    front half-space.
-//  kPoint links (cluster source, far field): π × intensity I(d̂) = cluster_intensity_pi(P⃗_s, d̂)
-//    = max(0, P⃗_s·d̂) toward d̂ (source centroid → x, vector_transfer.h), received as
+//  kPoint links (cluster source, far field): π × intensity I(d̂) = cluster_intensity_pi(P⃗_s, d̂, R_s)
+//    = max(0, P⃗_s·d̂) + R_s toward d̂ (source centroid → x, vector_transfer.h; R_s the source's
+//    isotropic remainder FcrResult::source_remainder, as the solver radiates it), received as
 //    I·max(0, −d̂·n)/(π r² + A_s), the solver's bounded point law.
 #pragma once
 #include <cstddef>
@@ -56,6 +57,17 @@ struct GatherOptions {
   // instead of 3.35%; (0.02, 0.1): 35 rays, 3.6%; folding without roulette at 0.02: 25 rays, 4.9%.
   float roulette_share = 0.2f;
   int tile_size = 16;
+  // Trace a tile's camera rays, and its visibility rays sorted by link, as 16-ray packets
+  // (RayScene::intersect_packet / occluded_packet) instead of one by one. Same image either way
+  // up to float summation order. Off by default: measured slower (bench_gather --compare, CPU
+  // seconds, median of 3 interleaved runs under load): Cornell 512² 1.61 s against 1.48 s single;
+  // museum 1M at 1920×1080 20.1 s against 17.3 s; Embree's stream API (rtcOccluded1M, coherent
+  // flag) 5.57 s against 5.25 s at 960×540. A tile's rays to one link's source start all over
+  // the tile and end anywhere on the source: not coherent enough to pay for the queue and sort.
+  bool packet_rays = false;
+  // Build GatherContext::source_faces (what gather_irradiance samples cluster sources from). The
+  // flat display and the AOVs, which only look up leaves, turn it off.
+  bool source_tables = true;
   // Two-sided faces split by split_two_sided (scene/two_sided.h): per triangle its twin, or empty.
   std::span<const uint32_t> twin;
 };
@@ -78,6 +90,18 @@ struct GatherStats {
 // them. Only where a link is strong can its variation inside the element (a shadow edge, a
 // gradient of direct light) show; those links are traced. The split is by the link's share of
 // its receiver's total irradiance Ẽ in the solution.
+// One face of the hierarchy order (ElementHierarchy::face_order position i), with everything a
+// visibility ray toward it reads: a point on a cluster source is drawn by searching the
+// inclusive area prefix and then reading the same record. One cache line per face instead of
+// the five scattered arrays (prefix, face_order, face_normal, indices, positions) whose misses
+// were half of the 1M-triangle gather's own time.
+struct alignas(64) SourceFace {
+  double area_prefix_end = 0;  // ElementHierarchy::face_area_prefix[i + 1]
+  Vec3f p0 = Vec3f::Zero(), p1 = Vec3f::Zero(), p2 = Vec3f::Zero();
+  Vec3f normal = Vec3f::Zero();  // unit front normal
+  uint32_t triangle = kInvalidIndex;
+};
+
 struct GatherContext {
   const Scene* scene = nullptr;
   const FcrResult* result = nullptr;
@@ -98,6 +122,7 @@ struct GatherContext {
   // (the solver's push), so a pixel reads one vector per channel: E_folded = n·folded[leaf].
   std::vector<ChannelVectors> folded_irradiance;
   std::vector<uint32_t> receiver_link_count;  // per element: all its links (traced + folded)
+  std::vector<SourceFace> source_faces;       // per face_order position (GatherOptions::source_tables)
   size_t traced_links = 0, folded_links = 0;
 
   // The leaf element holding point p on mesh triangle t (descends into sub-triangles).

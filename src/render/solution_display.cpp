@@ -33,7 +33,9 @@ Image render_flat(const Scene& scene, const RayScene& rays, const Camera& camera
 // not the input triangles.
 Image render_flat_elements(const Scene& scene, const RayScene& rays, const Camera& camera, const FcrResult& result,
                            int samples_per_pixel, std::span<const uint32_t> twin) {
-  const GatherContext context = make_gather_context(scene, result);
+  GatherOptions lookup;
+  lookup.source_tables = false;  // only leaves are looked up here
+  const GatherContext context = make_gather_context(scene, result, lookup);
   const ElementHierarchy& h = result.hierarchy;
   if (h.face_normal.size() != scene.mesh.triangle_count() || result.irradiance.size() < h.element_count())
     throw std::runtime_error("render_flat_elements: the solution does not match the scene's triangles");
@@ -129,7 +131,9 @@ DisplayResult display_solution(const Scene& scene, const RayScene& rays, const C
   if (options.aov.any()) {
     phase.reset();
     std::optional<GatherContext> context;
-    if (fcr && (options.aov.element || options.aov.links)) context.emplace(make_gather_context(scene, *fcr));
+    GatherOptions lookup;
+    lookup.source_tables = false;  // leaves and link counts only
+    if (fcr && (options.aov.element || options.aov.links)) context.emplace(make_gather_context(scene, *fcr, lookup));
     std::vector<uint32_t> triangle_cluster;
     if (options.aov.cluster) {
       if (!options.tree) throw InputError("--aov cluster: no face cluster tree for this method");

@@ -1,5 +1,6 @@
 #include "scene/ray_scene.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <stdexcept>
@@ -10,10 +11,12 @@ namespace facerad {
 namespace {
 
 // Embree 3 passes our context through to filter functions: extend it with the faces to ignore.
+// A packet query passes its rays instead (per_ray, indexed by each ray's id).
 struct IgnoreContext {
   RTCIntersectContext base;
   uint32_t ignore_a;
   uint32_t ignore_b;
+  const RayScene::OcclusionRay* per_ray = nullptr;
 };
 
 void ignore_filter(const RTCFilterFunctionNArguments* args) {
@@ -22,9 +25,16 @@ void ignore_filter(const RTCFilterFunctionNArguments* args) {
   for (unsigned i = 0; i < args->N; ++i) {
     if (args->valid[i] != -1) continue;
     unsigned prim = RTCHitN_primID(hits, args->N, i);
-    if (prim == ctx->ignore_a || prim == ctx->ignore_b) args->valid[i] = 0;
+    uint32_t a = ctx->ignore_a, b = ctx->ignore_b;
+    if (ctx->per_ray) {
+      const RayScene::OcclusionRay& ray = ctx->per_ray[RTCRayN_id(args->ray, args->N, i)];
+      a = ray.ignore_a, b = ray.ignore_b;
+    }
+    if (prim == a || prim == b) args->valid[i] = 0;
   }
 }
+
+constexpr unsigned kPacket = 16;
 
 void device_error(void*, RTCError code, const char* message) {
   throw std::runtime_error(std::string("Embree error ") + std::to_string(int(code)) + ": " + (message ? message : ""));
@@ -109,6 +119,66 @@ bool RayScene::occluded(const Vec3f& origin, const Vec3f& direction, float t_nea
   fill_ray(ray, origin, direction, t_near, t_far);
   rtcOccluded1(scene_, &context.base, &ray);
   return ray.tfar < 0.0f;  // Embree sets tfar = -inf on a hit
+}
+
+void RayScene::intersect_packet(const Vec3f& origin, std::span<const Vec3f> directions, float t_near, float t_far,
+                                std::span<RayHit> hits) const {
+  RTCIntersectContext context;
+  rtcInitIntersectContext(&context);
+  context.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
+  const size_t n = std::min(directions.size(), hits.size());
+  for (size_t first = 0; first < n; first += kPacket) {
+    const unsigned count = unsigned(std::min<size_t>(kPacket, n - first));
+    alignas(64) int valid[kPacket];
+    RTCRayHit16 rh;
+    for (unsigned i = 0; i < kPacket; ++i) {
+      // Unused lanes repeat the first ray (finite data) and are masked off.
+      const Vec3f& d = directions[first + (i < count ? i : 0)];
+      valid[i] = i < count ? -1 : 0;
+      rh.ray.org_x[i] = origin.x(), rh.ray.org_y[i] = origin.y(), rh.ray.org_z[i] = origin.z();
+      rh.ray.dir_x[i] = d.x(), rh.ray.dir_y[i] = d.y(), rh.ray.dir_z[i] = d.z();
+      rh.ray.tnear[i] = t_near, rh.ray.tfar[i] = t_far;
+      rh.ray.time[i] = 0.0f, rh.ray.mask[i] = 0xFFFFFFFFu, rh.ray.id[i] = i, rh.ray.flags[i] = 0;
+      rh.hit.geomID[i] = RTC_INVALID_GEOMETRY_ID, rh.hit.primID[i] = RTC_INVALID_GEOMETRY_ID;
+      rh.hit.instID[0][i] = RTC_INVALID_GEOMETRY_ID;
+    }
+    rtcIntersect16(valid, scene_, &context, &rh);
+    for (unsigned i = 0; i < count; ++i) {
+      RayHit& hit = hits[first + i];
+      hit = RayHit{};
+      if (rh.hit.geomID[i] == RTC_INVALID_GEOMETRY_ID) continue;
+      hit.t = rh.ray.tfar[i];
+      hit.triangle = rh.hit.primID[i];
+      hit.u = rh.hit.u[i];
+      hit.v = rh.hit.v[i];
+      hit.geometric_normal = mesh_->double_area_normal(hit.triangle);
+      hit.front_facing = hit.geometric_normal.dot(directions[first + i]) < 0.0f;
+    }
+  }
+}
+
+void RayScene::occluded_packet(std::span<const OcclusionRay> rays, std::span<uint8_t> occluded) const {
+  const size_t n = std::min(rays.size(), occluded.size());
+  for (size_t first = 0; first < n; first += kPacket) {
+    const unsigned count = unsigned(std::min<size_t>(kPacket, n - first));
+    IgnoreContext context;
+    rtcInitIntersectContext(&context.base);
+    context.base.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
+    context.ignore_a = context.ignore_b = kInvalidIndex;
+    context.per_ray = rays.data() + first;
+    alignas(64) int valid[kPacket];
+    RTCRay16 ray;
+    for (unsigned i = 0; i < kPacket; ++i) {
+      const OcclusionRay& r = rays[first + (i < count ? i : 0)];
+      valid[i] = i < count ? -1 : 0;
+      ray.org_x[i] = r.origin.x(), ray.org_y[i] = r.origin.y(), ray.org_z[i] = r.origin.z();
+      ray.dir_x[i] = r.direction.x(), ray.dir_y[i] = r.direction.y(), ray.dir_z[i] = r.direction.z();
+      ray.tnear[i] = r.t_near, ray.tfar[i] = r.t_far;
+      ray.time[i] = 0.0f, ray.mask[i] = 0xFFFFFFFFu, ray.id[i] = i < count ? i : 0, ray.flags[i] = 0;
+    }
+    rtcOccluded16(valid, scene_, &context.base, &ray);
+    for (unsigned i = 0; i < count; ++i) occluded[first + i] = ray.tfar[i] < 0.0f ? 1 : 0;  // -inf on a hit
+  }
 }
 
 }  // namespace facerad

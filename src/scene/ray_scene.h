@@ -3,6 +3,8 @@
 #pragma once
 #include <embree3/rtcore.h>
 
+#include <span>
+
 #include "scene/triangle_mesh.h"
 
 namespace facerad {
@@ -29,6 +31,21 @@ class RayScene {
   // (the source and receiver faces of a visibility ray); pass kInvalidIndex for none.
   bool occluded(const Vec3f& origin, const Vec3f& direction, float t_near, float t_far,
                 uint32_t ignore_a = kInvalidIndex, uint32_t ignore_b = kInvalidIndex) const;
+
+  // Packets: the same queries for many rays, traced 16 at a time by Embree's packet kernels
+  // (rtcIntersect16 / rtcOccluded16, coherent-ray context), for rays that travel together: a
+  // pixel tile's camera rays, the visibility rays of one link over a tile's pixels. Results are
+  // those of the single-ray calls.
+  struct OcclusionRay {
+    Vec3f origin = Vec3f::Zero(), direction = Vec3f::Zero();
+    float t_near = 0.0f, t_far = 0.0f;
+    uint32_t ignore_a = kInvalidIndex, ignore_b = kInvalidIndex;  // as occluded()
+  };
+  // hits[i] for origin + t·directions[i]; a miss leaves hits[i].triangle = kInvalidIndex.
+  void intersect_packet(const Vec3f& origin, std::span<const Vec3f> directions, float t_near, float t_far,
+                        std::span<RayHit> hits) const;
+  // occluded[i] = 1 when something blocks rays[i], else 0.
+  void occluded_packet(std::span<const OcclusionRay> rays, std::span<uint8_t> occluded) const;
 
   // A distance that is small against the scene but large against float round-off at its scale,
   // for offsetting ray origins off surfaces.

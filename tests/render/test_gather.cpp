@@ -175,11 +175,29 @@ TEST(Gather, ShadowUmbraIsBlackAndLitRegionMatchesAnalyticIrradiance) {
     EXPECT_TRUE(rays.intersect(Vec3f(x, y, 0.5f), Vec3f(0, 0, -1), 0.0f, 1.0f, hit));
     return gather_radiance(context, rays, hit.triangle, Vec3f(x, y, 0), options, rng, visibility_rays);
   };
+  // The dimmest lit point checked below (x = 1.9, y = 1.7), the scale of "near 0".
+  const double dimmest_lit = 0.5 * point_polygon_form_factor(Vec3d(1.9, 1.7, 0), Vec3d(0, 0, 1), s.light.data(), 4);
+  GatherOptions no_roulette = options;
+  no_roulette.roulette_share = 0.0f;
+  const GatherContext folded_context = make_gather_context(s.scene, result, no_roulette);
   for (float x : {0.0f, 0.15f, -0.3f})
     for (float y : {0.0f, 0.3f}) {
-      const Rgb l = radiance_at(x, y);
-      // Umbra: every ray from these points to the emitter crosses the occluder, so exactly 0.
-      EXPECT_LT(l.maxCoeff(), 1e-7f) << "umbra point " << x << "," << y;
+      // Umbra: every ray from these points to the emitter crosses the occluder, so every traced
+      // link gives exactly 0. Without roulette what can remain is the folded links' light (each
+      // under traced_share of its element's), which the solver spreads over an element that may
+      // reach out of the umbra: at most ρ·max(0, n·folded)/π.
+      RayHit hit;
+      ASSERT_TRUE(rays.intersect(Vec3f(x, y, 0.5f), Vec3f(0, 0, -1), 0.0f, 1.0f, hit));
+      const Vec3f p(x, y, 0);
+      const Vec3f& n = result.hierarchy.face_normal[hit.triangle];
+      const uint32_t leaf = folded_context.leaf_at(hit.triangle, p);
+      const double folded = 0.5 * std::max(0.0f, n.dot(folded_context.folded_irradiance[leaf][0])) / kPiD;
+      const Rgb plain = gather_radiance(folded_context, rays, hit.triangle, p, no_roulette, rng, visibility_rays);
+      EXPECT_LE(plain[0], folded + 1e-9) << "umbra point " << x << "," << y;
+      // With roulette (the default) a pick adds (0 − n·solver)/p: zero in the mean, but the
+      // clamp at 0 keeps the positive draws, of the size of the folded links' light. Measured
+      // 2.4e-7 at (−0.3, 0) (1e-3 of the dimmest lit point), 0 at the other points; bound 1e-2.
+      EXPECT_LT(radiance_at(x, y).maxCoeff(), 1e-2 * dimmest_lit) << "umbra point " << x << "," << y;
     }
   for (float x : {0.8f, 1.2f, 1.9f})
     for (float y : {-1.0f, 0.1f, 1.7f}) {
@@ -190,6 +208,42 @@ TEST(Gather, ShadowUmbraIsBlackAndLitRegionMatchesAnalyticIrradiance) {
       // this distance (r ≥ 2, source radius 0.14) is ~0.5%.
       EXPECT_NEAR(l[0], expected, 0.02 * expected) << "lit point " << x << "," << y;
     }
+}
+
+// The tile gather casts its rays either one by one or as 16-ray packets (camera rays per tile,
+// visibility rays sorted by link): the random numbers are drawn in the same order, so the two
+// images agree to float summation order.
+TEST(Gather, PacketRaysGiveTheSingleRayImage) {
+  ShadowScene s = shadow_scene();
+  RayScene rays(s.scene.mesh);
+  ClusterTree tree = cluster_tree_of(s.scene);
+  FcrResult result = solve_face_cluster_radiosity_detailed(s.scene, tree, rays, FcrOptions{});
+  Camera camera;
+  camera.eye = Vec3f(0.3f, -2.5f, 2.2f);
+  camera.look_at = Vec3f(0.0f, 0.0f, 0.0f);
+  camera.up = Vec3f(0, 0, 1);
+  camera.fov_y_deg = 70;
+  camera.width = 40;
+  camera.height = 30;
+  GatherOptions options;
+  options.pixel_samples = 5;  // batches of whole pixels, strata plus a remainder sample
+  options.rays_per_link = 3;
+  options.tile_size = 7;      // tiles cut at the image edge
+  options.traced_share = 0.2f;  // many folded links: roulette picks too
+  options.packet_rays = false;
+  GatherStats single_stats, packet_stats;
+  const Image single = render_gather(s.scene, rays, camera, result, options, &single_stats);
+  options.packet_rays = true;
+  const Image packet = render_gather(s.scene, rays, camera, result, options, &packet_stats);
+  EXPECT_EQ(single_stats.visibility_rays, packet_stats.visibility_rays);
+  EXPECT_GT(packet_stats.visibility_rays, 10000u);
+  double peak = 0, lit = 0, dark = 0;
+  for (float v : single.pixels) peak = std::max<double>(peak, v), lit += v > 1e-6f, dark += v == 0.0f;
+  EXPECT_GT(lit, 0.3 * double(single.pixels.size()));  // the receiver, its shadow and the background
+  EXPECT_GT(dark, 0.02 * double(single.pixels.size()));
+  for (size_t i = 0; i < single.pixels.size(); ++i)
+    // 1e-5 of the brightest pixel: float sums of up to ~100 terms in another order.
+    ASSERT_NEAR(packet.pixels[i], single.pixels[i], 1e-5 * peak) << "value " << i;
 }
 
 // Two sealed boxes 0.01 apart: the left one lit by a ceiling emitter, the right one dark.
