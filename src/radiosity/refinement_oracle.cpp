@@ -10,9 +10,15 @@ namespace {
 
 float cone_half_angle(const NormalCone& c) { return std::acos(std::clamp(c.cos_half_angle, -1.0f, 1.0f)); }
 
+// The directions from points of s to points of r lie within asin((R_s + R_r)/d) of the centroid
+// direction while the bounding spheres are apart. Once they overlap (R_s + R_r ≥ d) a point of r
+// can lie in any direction from a point of s: the spread is the whole sphere (π), not a
+// hemisphere. (With π/2 a lamp facing up 2 cm under a ceiling got a zero projected-area bound
+// toward the room's centroid below it: the lamp → room link was accepted as carrying nothing and
+// never refined, and the room stayed black.)
 float spread_of(const ElementHierarchy& h, uint32_t s, uint32_t r, float distance) {
   const float ratio = (h.bounding_radius[s] + h.bounding_radius[r]) / distance;
-  return ratio >= 1.0f ? 0.5f * kPi : std::asin(ratio);
+  return ratio >= 1.0f ? kPi : std::asin(ratio);
 }
 
 // Every face of e faces every direction within `spread` of w.
