@@ -58,6 +58,10 @@ struct FcrOptions {
   //   remainder, 1:     statues −8.7..+7.1%, room +2.3..+8.3%, pedestals −8%  (1.74M links, 7 s)
   //   remainder, 64:    statues −3.5..+8.4%, room −0.8..+3.0%, pedestals −10% (7.07M links, 49 s)
   // Knot in a furnace room (test_fcr_curved_receiver): −43% / −8.4% / −6.1% / −6.0%.
+  // (Those rows predate 8cb5504, which stopped counting links that face every face of the
+  // receiver as cancelled, and 7e8ea3d, the folded clusters' finite bound and source remainder.
+  // At 5d699c2, remainder and 1: statues −5..−13%, room −2.6..−3.1%, pedestals −13%, 302k links,
+  // 1.1 s; knot −5.7%.)
   double cancellation_split_divisor = 1.0;
   int multigrid_levels = 3;
   int max_rounds = 16;
