@@ -8,8 +8,11 @@
 #include <cstdio>
 #include <limits>
 
+#include "cluster/face_clustering.h"
+#include "radiosity/face_cluster_radiosity.h"
 #include "render/path_tracer.h"
 #include "render/sampling.h"
+#include "scene/mesh_topology.h"
 #include "scene/scene_loader.h"
 #include "test_support.h"
 
@@ -179,6 +182,16 @@ std::vector<Rgb> object_mean_radiance(const Scene& scene, const RadiositySolutio
     if (area > 0.0) mean[o] = (power / (area * kPiD)).cast<float>();
   }
   return mean;
+}
+
+std::vector<Rgb> fcr_object_means(const Scene& scene, double error, RadiosityStats* stats) {
+  const ClusterTree tree = build_cluster_tree(scene.mesh, build_topology(scene.mesh));
+  RayScene rays(scene.mesh);
+  FcrOptions options;
+  options.error = error;
+  const RadiositySolution solution = solve_face_cluster_radiosity(scene, tree, rays, options);
+  if (stats) *stats = solution.stats;
+  return object_mean_radiance(scene, solution);
 }
 
 PathTracedMeans object_mean_radiance_path_traced(const Scene& scene, const RayScene& rays, size_t points_per_object,

@@ -60,6 +60,10 @@ Scene cornell_box();
 // Area-weighted mean radiance B/π of each object's front side (W·sr⁻¹·m⁻²), per channel.
 std::vector<Rgb> object_mean_radiance(const Scene& scene, const RadiositySolution& solution);
 
+// Face cluster radiosity as the app runs it (greedy face clusters of the scene's mesh, default
+// options but ε): object_mean_radiance of the solution, its statistics in *stats if given.
+std::vector<Rgb> fcr_object_means(const Scene& scene, double error, RadiosityStats* stats = nullptr);
+
 struct PathTracedMeans {
   std::vector<Rgb> mean;            // per object, mean outgoing radiance of its front side
   std::vector<Rgb> standard_error;  // per object and channel, of the mean (from the sample variance)

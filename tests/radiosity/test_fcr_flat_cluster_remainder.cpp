@@ -9,10 +9,7 @@
 
 #include <cstdio>
 
-#include "cluster/face_clustering.h"
-#include "radiosity/face_cluster_radiosity.h"
 #include "radiosity_test_scenes.h"
-#include "scene/mesh_topology.h"
 
 namespace facerad::test {
 namespace {
@@ -21,13 +18,9 @@ TEST(FcrFlatClusterRemainder, FinelyTessellatedFurnaceRoomGainsNoLight) {
   // 32 × 32 quads per wall (2,048 triangles each) and a 600-triangle knot, clustered as the app
   // does (greedy face clustering), so the walls' planar clusters are receivers.
   const Scene scene = furnace_room_with_knot(0.5f, 1.0f / kPi, 32, 600);
-  const ClusterTree tree = build_cluster_tree(scene.mesh, build_topology(scene.mesh));
-  RayScene rays(scene.mesh);
-  FcrOptions options;
-  options.error = 1e-3;
-  const FcrResult r = solve_face_cluster_radiosity_detailed(scene, tree, rays, options);
-  const std::vector<Rgb> mean = object_mean_radiance(scene, r.solution);
-  std::printf("%zu links, %zu elements\n", r.solution.stats.links, r.solution.stats.elements);
+  RadiosityStats stats;
+  const std::vector<Rgb> mean = fcr_object_means(scene, 1e-3, &stats);
+  std::printf("%zu links, %zu elements\n", stats.links, stats.elements);
   ASSERT_EQ(scene.objects.back().name, "statue");
   for (size_t o = 0; o + 1 < scene.objects.size(); ++o) {
     const double deviation = double(mean[o][0]) * kPiD / 2.0 - 1.0;

@@ -8,10 +8,7 @@
 
 #include <cstdio>
 
-#include "cluster/face_clustering.h"
-#include "radiosity/face_cluster_radiosity.h"
 #include "radiosity_test_scenes.h"
-#include "scene/mesh_topology.h"
 #include "scene/two_sided.h"
 
 namespace facerad::test {
@@ -55,12 +52,8 @@ Scene two_rooms(float t, uint32_t& first_dark_object, uint32_t& dark_objects, bo
 
 // Objects first_dark.. are room B's (and, on a split scene, the twin sheets appended after them).
 void expect_dark_room_black(const Scene& scene, uint32_t first_dark, double tolerance, const char* what) {
-  const ClusterTree tree = build_cluster_tree(scene.mesh, build_topology(scene.mesh));
-  RayScene rays(scene.mesh);
-  FcrOptions options;
-  options.error = 1e-3;
-  const FcrResult r = solve_face_cluster_radiosity_detailed(scene, tree, rays, options);
-  const std::vector<Rgb> mean = object_mean_radiance(scene, r.solution);
+  RadiosityStats stats;
+  const std::vector<Rgb> mean = fcr_object_means(scene, 1e-3, &stats);
   double lit = 0, dark = 0;
   for (uint32_t o = 0; o < 5; ++o) lit += mean[o].mean() / 5.0;  // room A's five walls
   for (uint32_t o = first_dark; o < scene.objects.size(); ++o) {
@@ -68,7 +61,7 @@ void expect_dark_room_black(const Scene& scene, uint32_t first_dark, double tole
     dark = std::max(dark, double(mean[o].mean()));
   }
   std::printf("%s: room A mean L %.4g, brightest wall of room B %.3g (%zu links)\n", what, lit, dark,
-              r.solution.stats.links);
+              stats.links);
   ASSERT_GT(lit, 0.1);
   // In truth room B is exactly black; `tolerance` is relative to room A's mean radiance.
   EXPECT_LT(dark, tolerance * lit) << what << ": light leaks into the dark room";
