@@ -253,8 +253,8 @@ class FcrSolver {
   std::vector<Link> accepted_;
   std::vector<uint32_t> receiver_starts_;  // CSR over links_ grouped by receiver
   std::vector<ChannelVectors> gathered_, total_, power_;
-  // S = Σ B_f A_f per element (W): what an isotropic cluster radiates. Kept only for the isotropic
-  // transfer (the vector transfer never reads it).
+  // S = Σ B_f A_f per element (W): what an isotropic cluster radiates, and what the vector
+  // transfer's source-side remainder (S − |P⃗|)/4 is taken from.
   std::vector<Rgb> scalar_power_;
   // The source-side isotropic remainder (S − |P⃗|)/4 per channel (vector_transfer.h,
   // cluster_intensity_pi): what a folded cluster's P⃗ cancels, radiated uniformly by its point

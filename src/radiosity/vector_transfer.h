@@ -21,7 +21,7 @@ inline bool is_null_link(const Link& link) { return link.vector.isZero() || (lin
 // S − |P⃗| uniformly (∫ (S − |P⃗|)/(4π) dω), so a folded source conserves its power. It is small
 // where it could leak: a closed box lit on one side has S = |P⃗| (the dark faces add nothing to
 // either), so nothing shines from its dark side. Solver and final gather both call this.
-inline float cluster_intensity_pi(const Vec3f& power, const Vec3f& omega, float remainder = 0.0f) {
+inline float cluster_intensity_pi(const Vec3f& power, const Vec3f& omega, float remainder) {
   return std::max(0.0f, power.dot(omega)) + remainder;
 }
 
@@ -46,12 +46,6 @@ inline void gather_link(const Link& link, const ChannelVectors& source_power, fl
       irradiance[c] -= (link.gain * toward) * link.vector;
     }
   }
-}
-
-// The same without a source-side remainder (the pure vector model).
-inline void gather_link(const Link& link, const ChannelVectors& source_power, float source_area_m2,
-                        const Vec3f& source_normal, ChannelVectors& irradiance) {
-  gather_link(link, source_power, source_area_m2, source_normal, Rgb::Zero(), irradiance);
 }
 
 // The same for a point link from an isotropic (volume) cluster (ClusterTransfer::kIsotropic):

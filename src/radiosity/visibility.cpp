@@ -101,16 +101,23 @@ void sample_triangles_by_area(const TriangleMesh& mesh, std::span<const uint32_t
   }
 }
 
-bool segment_unoccluded(const RayScene& rays, const SurfaceSample& a, const SurfaceSample& b) {
+bool segment_ray(const RayScene& rays, const SurfaceSample& a, const SurfaceSample& b, RayScene::OcclusionRay& ray) {
   const float eps = rays.epsilon();
-  Vec3f d = b.position - a.position;
+  const Vec3f d = b.position - a.position;
   // Lift each end toward the other's half-space of its own face plane.
-  Vec3f from = a.position + (a.normal.dot(d) >= 0.0f ? eps : -eps) * a.normal;
-  Vec3f to = b.position + (b.normal.dot(d) <= 0.0f ? eps : -eps) * b.normal;
-  Vec3f direction = to - from;
-  if (!(direction.squaredNorm() > eps * eps)) return true;  // coincident points: nothing between
+  const Vec3f from = a.position + (a.normal.dot(d) >= 0.0f ? eps : -eps) * a.normal;
+  const Vec3f to = b.position + (b.normal.dot(d) <= 0.0f ? eps : -eps) * b.normal;
+  const Vec3f direction = to - from;
+  if (!(direction.squaredNorm() > eps * eps)) return false;  // coincident points: nothing between
   // t ∈ (0, 1) spans exactly the lifted segment (the direction is not normalised).
-  return !rays.occluded(from, direction, 0.0f, 1.0f, a.triangle, b.triangle);
+  ray = RayScene::OcclusionRay{from, direction, 0.0f, 1.0f, a.triangle, b.triangle};
+  return true;
+}
+
+bool segment_unoccluded(const RayScene& rays, const SurfaceSample& a, const SurfaceSample& b) {
+  RayScene::OcclusionRay ray;
+  if (!segment_ray(rays, a, b, ray)) return true;
+  return !rays.occluded(ray.origin, ray.direction, ray.t_near, ray.t_far, ray.ignore_a, ray.ignore_b);
 }
 
 float unoccluded_fraction(const RayScene& rays, std::span<const SurfaceSample> from,

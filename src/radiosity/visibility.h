@@ -95,6 +95,11 @@ void sample_triangles_by_area(const TriangleMesh& mesh, std::span<const uint32_t
 // (so rays that leave a face do not hit a neighbour sharing its edge at t ≈ 0).
 bool segment_unoccluded(const RayScene& rays, const SurfaceSample& a, const SurfaceSample& b);
 
+// The occlusion query segment_unoccluded casts for a → b (both ends lifted as above, t in (0, 1)
+// spanning exactly the lifted segment, a's and b's triangles ignored), for callers that cast it
+// later (RayScene::occluded_packet). False when the lifted ends coincide: nothing lies between.
+bool segment_ray(const RayScene& rays, const SurfaceSample& a, const SurfaceSample& b, RayScene::OcclusionRay& ray);
+
 // Fraction in [0, 1] of the pairs (from[i], to[i]) with an unoccluded segment; the two spans must
 // have the same length. Returns 1 for no pairs (nothing is known to block). Cast rays: from.size().
 float unoccluded_fraction(const RayScene& rays, std::span<const SurfaceSample> from,

@@ -365,23 +365,18 @@ struct QueuedVisibility {
   std::vector<PendingRay>& pending;
   std::vector<RayScene::OcclusionRay>& queries;
   Rgb operator()(const Rgb& light, const SurfaceSample& from, std::span<const SurfaceSample> to, uint32_t key) const {
-    // The segment of segment_unoccluded (visibility.h): each end lifted off its face toward the
-    // other, t in (0, 1) spanning exactly the lifted segment, the two faces never occluding.
-    const float eps = rays.epsilon();
+    // The query segment_unoccluded would cast (visibility.h), cast later with the tile's others.
     const Rgb share = light / float(to.size());
     Rgb now = Rgb::Zero();
     for (const SurfaceSample& b : to) {
       if (b.triangle == kInvalidIndex) continue;  // no face of the source faces x: blocked
-      const Vec3f d = b.position - from.position;
-      const Vec3f start = from.position + (from.normal.dot(d) >= 0.0f ? eps : -eps) * from.normal;
-      const Vec3f end = b.position + (b.normal.dot(d) <= 0.0f ? eps : -eps) * b.normal;
-      const Vec3f direction = end - start;
-      if (!(direction.squaredNorm() > eps * eps)) {  // coincident points: nothing between
+      RayScene::OcclusionRay ray;
+      if (!segment_ray(rays, from, b, ray)) {  // coincident points: nothing between
         now += share;
         continue;
       }
       pending.push_back(PendingRay{key, sample, share});
-      queries.push_back(RayScene::OcclusionRay{start, direction, 0.0f, 1.0f, from.triangle, b.triangle});
+      queries.push_back(ray);
     }
     return now;
   }

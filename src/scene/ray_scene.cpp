@@ -88,6 +88,18 @@ RayScene::~RayScene() {
   if (device_) rtcReleaseDevice(device_);
 }
 
+RayHit RayScene::make_hit(float t, uint32_t triangle, float u, float v, const Vec3f& direction) const {
+  RayHit hit;
+  hit.t = t;
+  hit.triangle = triangle;
+  hit.u = u;
+  hit.v = v;
+  // Our own CCW normal rather than Embree's Ng, so "front" means exactly what the mesh says.
+  hit.geometric_normal = mesh_->double_area_normal(triangle);
+  hit.front_facing = hit.geometric_normal.dot(direction) < 0.0f;
+  return hit;
+}
+
 bool RayScene::intersect(const Vec3f& origin, const Vec3f& direction, float t_near, float t_far,
                          RayHit& hit) const {
   RTCIntersectContext context;
@@ -99,13 +111,7 @@ bool RayScene::intersect(const Vec3f& origin, const Vec3f& direction, float t_ne
   rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
   rtcIntersect1(scene_, &context, &rh);
   if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) return false;
-  hit.t = rh.ray.tfar;
-  hit.triangle = rh.hit.primID;
-  hit.u = rh.hit.u;
-  hit.v = rh.hit.v;
-  // Our own CCW normal rather than Embree's Ng, so "front" means exactly what the mesh says.
-  hit.geometric_normal = mesh_->double_area_normal(hit.triangle);
-  hit.front_facing = hit.geometric_normal.dot(direction) < 0.0f;
+  hit = make_hit(rh.ray.tfar, rh.hit.primID, rh.hit.u, rh.hit.v, direction);
   return true;
 }
 
@@ -144,15 +150,9 @@ void RayScene::intersect_packet(const Vec3f& origin, std::span<const Vec3f> dire
     }
     rtcIntersect16(valid, scene_, &context, &rh);
     for (unsigned i = 0; i < count; ++i) {
-      RayHit& hit = hits[first + i];
-      hit = RayHit{};
-      if (rh.hit.geomID[i] == RTC_INVALID_GEOMETRY_ID) continue;
-      hit.t = rh.ray.tfar[i];
-      hit.triangle = rh.hit.primID[i];
-      hit.u = rh.hit.u[i];
-      hit.v = rh.hit.v[i];
-      hit.geometric_normal = mesh_->double_area_normal(hit.triangle);
-      hit.front_facing = hit.geometric_normal.dot(directions[first + i]) < 0.0f;
+      hits[first + i] = rh.hit.geomID[i] == RTC_INVALID_GEOMETRY_ID
+                            ? RayHit{}
+                            : make_hit(rh.ray.tfar[i], rh.hit.primID[i], rh.hit.u[i], rh.hit.v[i], directions[first + i]);
     }
   }
 }

@@ -54,6 +54,9 @@ class RayScene {
   RTCScene handle() const { return scene_; }
 
  private:
+  // The RayHit of an Embree hit on primitive `triangle` of a ray along `direction`.
+  RayHit make_hit(float t, uint32_t triangle, float u, float v, const Vec3f& direction) const;
+
   const TriangleMesh* mesh_ = nullptr;
   RTCDevice device_ = nullptr;
   RTCScene scene_ = nullptr;
