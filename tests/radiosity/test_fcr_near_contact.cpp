@@ -8,10 +8,7 @@
 
 #include <cstdio>
 
-#include "cluster/face_clustering.h"
-#include "radiosity/face_cluster_radiosity.h"
 #include "radiosity_test_scenes.h"
-#include "scene/mesh_topology.h"
 
 namespace facerad::test {
 namespace {
@@ -30,18 +27,14 @@ TEST(FcrNearContact, LampFacingTheCeilingFromTwoCentimetresLightsTheRoom) {
   add_quad(scene, "lamp", {1.8f, 1.8f, z - 0.02f}, {2.2f, 1.8f, z - 0.02f}, {2.2f, 2.2f, z - 0.02f},
            {1.8f, 2.2f, z - 0.02f}, lamp, 1);  // counter-clockwise from above: faces +z
   ASSERT_GT(scene.mesh.normal(scene.mesh.triangle_count() - 1).z(), 0.99f);
-  const ClusterTree tree = build_cluster_tree(scene.mesh, build_topology(scene.mesh));
-  RayScene rays(scene.mesh);
-  FcrOptions options;
-  options.error = 1e-3;
-  const FcrResult r = solve_face_cluster_radiosity_detailed(scene, tree, rays, options);
-  const double emitted = r.solution.stats.emitted_power, reflected = r.solution.stats.reflected_power;
-  std::printf("emitted %.4g W, reflected %.4g W (%zu links)\n", emitted, reflected, r.solution.stats.links);
+  RadiosityStats stats;
+  const std::vector<Rgb> mean = fcr_object_means(scene, 1e-3, &stats);
+  const double emitted = stats.emitted_power, reflected = stats.reflected_power;
+  std::printf("emitted %.4g W, reflected %.4g W (%zu links)\n", emitted, reflected, stats.links);
   // The room is closed and the lamp faces the ceiling: every emitted watt lands on a wall of
   // ρ = 0.5 at the first bounce, so the reflected power is at least 0.5 × emitted (later bounces
   // only add). 0.45 leaves 10% for fcr's error at ε = 1e-3; before the fix it was 0.
   EXPECT_GT(reflected, 0.45 * emitted);
-  const std::vector<Rgb> mean = object_mean_radiance(scene, r.solution);
   EXPECT_GT(mean[0].mean(), 0.0f) << "the floor is lit (by the ceiling's reflection)";
 }
 
