@@ -2,13 +2,23 @@
 // found in ../shared/meshes). Prints the time of each phase, faces per second, peak memory, the
 // contraction counters, the heap comparison (lazy vs indexed) and OBB tightness.
 //   build/bench/bench_cluster [--levels 8] [--geodesic F] [--skip-shared] [--heap-compare]
+//                             [--face-order original|shuffle|spatial]
+// --face-order renumbers the generated sphere's triangles first (how much the contraction's speed
+// depends on the memory locality of the input's face order; the sphere's own order is its
+// subdivision order, already spatially coherent): a random shuffle, or meshoptimizer's spatial
+// sort (meshopt_spatialSortTriangles). The hierarchy is then that of another numbering (another hash).
 // --geodesic F adds a bumpy geodesic sphere of 20·F² triangles (F = 224: 1,003,520, the issue's
 // "1M"). Peak RSS is reset before each mesh (/proc/self/clear_refs), so every mesh reports its
 // own peak: everything the process holds at that moment (earlier meshes' leftovers included, so
 // for a clean figure run one mesh alone, e.g. --levels 0 --geodesic 224 --skip-shared).
+#include <meshoptimizer.h>
+
+#include <algorithm>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
+#include <numeric>
+#include <random>
 #include <string>
 
 #include "../tests/cluster/test_meshes.h"
@@ -51,6 +61,27 @@ void reset_peak_memory() {
     std::fputs("5", f);
     std::fclose(f);
   }
+}
+
+// The mesh's triangles in another order (only the index triples: the generated sphere has one
+// material and object, and its source_face stays the identity).
+void reorder_faces(TriangleMesh& mesh, const std::string& order) {
+  if (order == "original") return;
+  std::vector<uint32_t> indices(mesh.indices.size());
+  if (order == "shuffle") {
+    std::vector<uint32_t> perm(mesh.triangle_count());
+    std::iota(perm.begin(), perm.end(), 0u);
+    std::shuffle(perm.begin(), perm.end(), std::mt19937(12345));
+    for (size_t t = 0; t < perm.size(); ++t)
+      for (int k = 0; k < 3; ++k) indices[3 * t + k] = mesh.indices[3 * size_t(perm[t]) + k];
+  } else if (order == "spatial") {
+    meshopt_spatialSortTriangles(indices.data(), mesh.indices.data(), mesh.indices.size(), mesh.positions[0].data(),
+                                 mesh.positions.size(), sizeof(Vec3f));
+  } else {
+    std::fprintf(stderr, "--face-order: unknown order '%s' (original, shuffle, spatial)\n", order.c_str());
+    std::exit(2);
+  }
+  mesh.indices.swap(indices);
 }
 
 void run(const std::string& name, const TriangleMesh& mesh, const ClusterOptions& options, bool tightness) {
@@ -128,18 +159,21 @@ void run(const std::string& name, const TriangleMesh& mesh, const ClusterOptions
 int main(int argc, char** argv) {
   int levels = 8, geodesic = 0;
   bool skip_shared = false, heap_compare = false;
+  std::string face_order = "original";
   for (int i = 1; i < argc; ++i) {
     if (!std::strcmp(argv[i], "--levels") && i + 1 < argc) levels = std::atoi(argv[++i]);
     else if (!std::strcmp(argv[i], "--geodesic") && i + 1 < argc) geodesic = std::atoi(argv[++i]);
     else if (!std::strcmp(argv[i], "--skip-shared")) skip_shared = true;
     else if (!std::strcmp(argv[i], "--heap-compare")) heap_compare = true;
+    else if (!std::strcmp(argv[i], "--face-order") && i + 1 < argc) face_order = argv[++i];
   }
   Timer gen;
   TriangleMesh sphere = test::make_sphere(levels, 0.15f);
+  reorder_faces(sphere, face_order);
   std::printf("generated sphere (levels %d) in %.2f s, peak RSS so far %.0f MB\n", levels, gen.seconds(),
               peak_memory_bytes() / 1e6);
   ClusterOptions options;
-  run("displaced sphere", sphere, options, true);
+  run("displaced sphere (face order " + face_order + ")", sphere, options, true);
   if (geodesic > 0) {
     SphereShape shape;
     shape.bumps = {{Vec3f(1, 0, 0), 5.0f, 0.09f, 1.0f}, {Vec3f(0, 0.6f, 0.8f), 7.0f, 0.06f, 2.0f}};

@@ -21,6 +21,16 @@ int traversal(const TriangleMesh& mesh, size_t t, uint32_t a, uint32_t b) {
 
 }  // namespace
 
+float triangle_perimeter(const TriangleMesh& mesh, const ModelFrame& frame, uint32_t t) {
+  double perimeter = 0;
+  for (int k = 0; k < 3; ++k) {
+    const uint32_t a = mesh.indices[3 * size_t(t) + k], b = mesh.indices[3 * size_t(t) + (k + 1) % 3];
+    if (a == b) continue;  // a repeated vertex: no edge
+    perimeter += float((frame.to_model(mesh.positions[a]) - frame.to_model(mesh.positions[b])).norm());
+  }
+  return float(perimeter);
+}
+
 DualGraph build_dual_graph(const TriangleMesh& mesh, const MeshTopology& topology, const ModelFrame& frame) {
   DualGraph graph;
   const size_t n = mesh.triangle_count();
@@ -36,15 +46,8 @@ DualGraph build_dual_graph(const TriangleMesh& mesh, const MeshTopology& topolog
       edge_length[e] = float((a - b).norm());
     }
   });
-  tbb::parallel_for(tbb::blocked_range<size_t>(0, n), [&](const tbb::blocked_range<size_t>& r) {
-    for (size_t t = r.begin(); t != r.end(); ++t) {
-      double perimeter = 0;
-      for (int k = 0; k < 3; ++k) {
-        uint32_t e = topology.face_edges[3 * t + k];
-        if (e != kInvalidIndex) perimeter += edge_length[e];  // a self-loop (repeated vertex) has no edge
-      }
-      graph.face_perimeter[t] = float(perimeter);
-    }
+  tbb::parallel_for(tbb::blocked_range<uint32_t>(0, uint32_t(n)), [&](const tbb::blocked_range<uint32_t>& r) {
+    for (uint32_t t = r.begin(); t != r.end(); ++t) graph.face_perimeter[t] = triangle_perimeter(mesh, frame, t);
   });
 
   for (size_t e = 0; e < edges; ++e)

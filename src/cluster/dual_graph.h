@@ -39,6 +39,13 @@ struct DualGraph {
   int incident_edges(const MeshTopology& topology, uint32_t t, uint32_t out[3]) const;
 };
 
+// A triangle's perimeter in model units, THE one definition (the dual graph's face_perimeter, the
+// contraction's leaf slots and the tree's leaf perimeters all come from it): each side's length
+// rounded to float, summed in double in side order, rounded to float. A side whose two corners are
+// one vertex (MeshTopology gives it no edge) adds nothing. A side's length is symmetric in its two
+// ends (a − b is exactly −(b − a)), so it equals the float length of that mesh edge.
+float triangle_perimeter(const TriangleMesh& mesh, const ModelFrame& frame, uint32_t t);
+
 // Dual edges are emitted in order of their first triangle, so edge ids follow the face order.
 // Built in parallel (count, scan, fill); the result does not depend on the thread count.
 DualGraph build_dual_graph(const TriangleMesh& mesh, const MeshTopology& topology, const ModelFrame& frame);

@@ -142,19 +142,6 @@ struct Formation {
 };
 static_assert(sizeof(Formation) == 16);
 
-// A triangle's perimeter in model units, by exactly the dual graph's arithmetic (each side's length
-// rounded to float, summed in double in side order, rounded to float; the length of a side is
-// symmetric in its two ends), so a leaf's perimeter is what the contraction used.
-float triangle_perimeter_model(const TriangleMesh& mesh, const ModelFrame& frame, uint32_t t) {
-  double perimeter = 0;
-  for (int k = 0; k < 3; ++k) {
-    const uint32_t a = mesh.indices[3 * size_t(t) + k], b = mesh.indices[3 * size_t(t) + (k + 1) % 3];
-    if (a == b) continue;  // a repeated vertex: MeshTopology gives that side no edge
-    perimeter += float((frame.to_model(mesh.positions[a]) - frame.to_model(mesh.positions[b])).norm());
-  }
-  return float(perimeter);
-}
-
 // The tree's per-node link, cost and perimeter arrays from the formations, in parallel (a node's
 // parent is written by the one node that has it as a child).
 void expand_formations(ClusterTree& tree, const std::vector<Formation>& formed, const TriangleMesh& mesh,
@@ -167,7 +154,7 @@ void expand_formations(ClusterTree& tree, const std::vector<Formation>& formed, 
   assign_on_huge_pages(tree.perimeter, nodes, 0.0f);
   tbb::parallel_for(tbb::blocked_range<uint32_t>(0, n), [&](const tbb::blocked_range<uint32_t>& r) {
     for (uint32_t t = r.begin(); t != r.end(); ++t)
-      tree.perimeter[t] = float(double(triangle_perimeter_model(mesh, frame, t)) * frame.scale);
+      tree.perimeter[t] = float(double(triangle_perimeter(mesh, frame, t)) * frame.scale);
   });
   tbb::parallel_for(tbb::blocked_range<size_t>(0, formed.size()), [&](const tbb::blocked_range<size_t>& r) {
     for (size_t s = r.begin(); s != r.end(); ++s) {
