@@ -115,9 +115,9 @@ void run(const std::string& name, const TriangleMesh& mesh, const ClusterOptions
   std::printf("  peak RSS up to the end of contraction %.0f bytes/face; the final tree holds %.0f bytes/face\n",
               stats.peak_bytes_after_contraction / n, tree_bytes(tree) / n);
   std::printf("  %zu merges, %zu cost evaluations (%.2f per merge), %zu deferred under a bound, %zu heap pushes, "
-              "%zu stale pops, peak heap %zu, %zu parallel edges merged\n",
+              "%zu stale pops, %zu re-queued at their bound, peak heap %zu, %zu parallel edges merged\n",
               stats.contractions, stats.cost_evaluations, double(stats.cost_evaluations) / std::max<size_t>(1, stats.contractions),
-              stats.cost_bounds, stats.heap_pushes, stats.stale_pops, stats.heap_peak_entries, stats.parallel_edges_merged);
+              stats.cost_bounds, stats.heap_pushes, stats.stale_pops, stats.bound_requeues, stats.heap_peak_entries, stats.parallel_edges_merged);
   for (size_t k : {size_t(100), size_t(1000), size_t(10000)}) {
     if (k > mesh.triangle_count()) continue;
     PartitionQuality q = measure_partition(tree, tree.partition(k));

@@ -52,6 +52,7 @@ struct ClusterStats {
   size_t cost_bounds = 0;                // lazy heap: neighbour updates queued under a lower bound instead
   size_t heap_pushes = 0;
   size_t stale_pops = 0;                 // lazy heap only
+  size_t bound_requeues = 0;             // lazy heap: older entries re-queued at the edge's bound, not evaluated
   size_t heap_peak_entries = 0;          // lazy: pushed entries (beyond the sorted initial run)
   size_t roots = 0;
   // The process's peak resident memory (VmHWM) right after the contraction, before the node

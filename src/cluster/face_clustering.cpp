@@ -36,9 +36,11 @@ struct alignas(32) LiveEdge {
   uint32_t end[2];
   uint32_t next[2];
   float length;  // shared boundary length, model units
-  float cost;    // current contraction cost; NaN (kDeadEdge) once contracted or merged into a parallel edge
-  float queued;  // lazy heap only: the key of this edge's live heap entry, a lower bound of cost
-  uint32_t cost_deferred;  // 1: `cost` is out of date, `queued` is merge_cost_lower_bound (cluster_cost.h)
+  // Current contraction cost, or while cost_deferred its lower bound merge_cost_lower_bound
+  // (cluster_cost.h); NaN (kDeadEdge) once contracted or merged into a parallel edge.
+  float cost;
+  float queued;  // lazy heap only: the key of this edge's live heap entry, <= cost
+  uint32_t cost_deferred;  // 1: `cost` is a lower bound, the real cost is computed when it surfaces
 };
 static_assert(sizeof(LiveEdge) == 32);
 
@@ -481,7 +483,7 @@ ClusterTree contract_dual_graph(const TriangleMesh& mesh, const MeshTopology& to
     // Deferring needs a lower bound, which needs Edir's weight to be non-negative.
     const bool defer = options.dir_bias >= 0.0;
     auto on_new_cost = [&](uint32_t g, LiveEdge& ge, float key, bool exact) {
-      if (exact) ge.cost = key;
+      ge.cost = key;  // the cost, or (deferred) its bound
       ge.cost_deferred = !exact;
       if (key < ge.queued) {
         ge.queued = key;
@@ -499,6 +501,20 @@ ClusterTree contract_dual_graph(const TriangleMesh& mesh, const MeshTopology& to
         heap.pop();
         ++stats.stale_pops;
         if (!heap.empty()) prefetch(&st.edges[key_edge(heap.top())]);
+        continue;
+      }
+      if (le.cost_deferred && key < le.cost) {
+        // An entry older than the edge's bound surfaced (a merge raised the bound above it and
+        // pushed nothing): queue the bound, and evaluate only when the bound itself surfaces.
+        // The bound is within ~1e-9 relative of the cost (the shape term is exact; Efit's Weyl
+        // slack and Edir are tiny beside it), the old entry often 10% or more below: evaluating
+        // here was mostly wasted, as a neighbour's merge would defer the edge again before its
+        // cost came up. The key stays a lower bound, so the greedy order is unchanged.
+        le.queued = le.cost;
+        heap.replace_top(heap_key(le.cost, e));
+        ++stats.heap_pushes;
+        ++stats.bound_requeues;
+        prefetch(&st.edges[key_edge(heap.top())]);
         continue;
       }
       if (le.cost_deferred) {  // the bound surfaced: time for the real cost
