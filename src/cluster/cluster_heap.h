@@ -64,6 +64,23 @@ class LazyHeap {
   bool empty() const { return size() == 0; }
   size_t size() const { return heap_size() + (run_.size() - cursor_); }
   uint64_t top() const { return from_run() ? run_[cursor_] : at(0); }
+  // The key top() would return after pop() (kNoKey when none would be left), without popping:
+  // the least of the run's next entry and the heap's top, or of the run's entry and the root's
+  // eight children (one cache line). Lets the contraction see that a re-evaluated top is still
+  // the least key, so it needs no re-queue.
+  static constexpr uint64_t kNoKey = ~uint64_t(0);  // above every heap_key (NaN costs never enter)
+  uint64_t second() const {
+    uint64_t run_next = kNoKey, heap_next = kNoKey;
+    if (from_run()) {
+      if (cursor_ + 1 < run_.size()) run_next = run_[cursor_ + 1];
+      if (heap_size() > 0) heap_next = at(0);
+    } else {
+      if (cursor_ < run_.size()) run_next = run_[cursor_];
+      const size_t end = std::min(kArity + 1, heap_size());
+      for (size_t c = 1; c < end; ++c) heap_next = std::min(heap_next, at(c));
+    }
+    return std::min(run_next, heap_next);
+  }
   uint64_t pop() {
     if (from_run()) {
       const uint64_t key = run_[cursor_++];

@@ -503,7 +503,9 @@ ClusterTree contract_dual_graph(const TriangleMesh& mesh, const MeshTopology& to
         if (!heap.empty()) prefetch(&st.edges[key_edge(heap.top())]);
         continue;
       }
-      if (le.cost_deferred && key < le.cost) {
+      // Every other live edge's key is >= heap.second() and <= its cost: an edge whose (key, id)
+      // is below second() is the least without going back into the heap.
+      if (le.cost_deferred && key < le.cost && heap_key(le.cost, e) > heap.second()) {
         // An entry older than the edge's bound surfaced (a merge raised the bound above it and
         // pushed nothing): queue the bound, and evaluate only when the bound itself surfaces.
         // The bound is within ~1e-9 relative of the cost (the shape term is exact; Efit's Weyl
@@ -517,7 +519,7 @@ ClusterTree contract_dual_graph(const TriangleMesh& mesh, const MeshTopology& to
         prefetch(&st.edges[key_edge(heap.top())]);
         continue;
       }
-      if (le.cost_deferred) {  // the bound surfaced: time for the real cost
+      if (le.cost_deferred) {  // the bound surfaced (or is below every other key): the real cost
         le.cost = edge_cost_now(st, le, inverse_model_area, options);
         le.cost_deferred = 0;
         ++stats.cost_evaluations;
@@ -525,7 +527,8 @@ ClusterTree contract_dual_graph(const TriangleMesh& mesh, const MeshTopology& to
         // may exceed the cost by an ulp (seen under the Debug sanitizer build: relative 1.1e-7).
         assert(key <= le.cost + 4.0f * std::numeric_limits<float>::epsilon() * std::abs(le.cost));
       }
-      if (key != le.cost) {  // a lower bound: the cost rose since; queue it at its cost now
+      if (key != le.cost && heap_key(le.cost, e) > heap.second()) {
+        // A lower bound, and the cost now is above another key: queue it at its cost.
         le.queued = le.cost;
         heap.replace_top(heap_key(le.cost, e));
         ++stats.heap_pushes;
@@ -537,7 +540,7 @@ ClusterTree contract_dual_graph(const TriangleMesh& mesh, const MeshTopology& to
       // needed right after this contraction.
       if (!heap.empty()) prefetch(&st.edges[key_edge(heap.top())]);
       --live;
-      run_contraction(formed, n, st, options, frame, inverse_model_area, stats, e, key, defer, on_new_cost, on_kill);
+      run_contraction(formed, n, st, options, frame, inverse_model_area, stats, e, le.cost, defer, on_new_cost, on_kill);
       stats.heap_peak_entries = std::max(stats.heap_peak_entries, heap.heap_size());
       if (heap.size() > 2 * live + 4096)
         heap.compact([&](uint64_t k) {

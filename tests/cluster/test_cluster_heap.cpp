@@ -1,9 +1,10 @@
 // The lazy heap on its own, at a size where its sorted initial run crosses several 2 MiB release
 // boundaries (the contraction tests use small meshes that never reach them): every pop must be the
 // least key still held, across pushes, replace_top and compaction, exactly as a reference
-// multiset says.
+// multiset says, and second() the key after it.
 #include <gtest/gtest.h>
 
+#include <iterator>
 #include <random>
 #include <set>
 
@@ -32,6 +33,8 @@ TEST(LazyHeap, PopsInOrderAcrossRunReleasesPushesAndCompaction) {
     ASSERT_EQ(heap.size(), reference.size());
     const uint64_t top = heap.top();
     ASSERT_EQ(top, *reference.begin()) << "after " << pops << " pops";
+    ASSERT_EQ(heap.second(), reference.size() > 1 ? *std::next(reference.begin()) : LazyHeap::kNoKey)
+        << "after " << pops << " pops";
     const uint64_t action = rng() % 8;
     if (action == 0) {
       // Re-queue the top at a larger key (what a deferred edge whose cost rose does).
