@@ -149,7 +149,9 @@ class FcrSolver {
     if (count <= 0) return 1.0f;
     std::array<SurfaceSample, kMaxRaysPerLink> a, b;
     Pcg32 rng(link_seed(s, r), 0);
-    sample(s, rng, std::span<SurfaceSample>(a.data(), count));
+    // The source's points by power where its children know it (visibility.h,
+    // sample_element_by_power: near-contact sources are bright where they are hidden).
+    sample_element_by_power(h_, estimate_, s, rng, std::span<SurfaceSample>(a.data(), count));
     sample(r, rng, std::span<SurfaceSample>(b.data(), count));
     int informative = 0, visible = 0;
     for (int i = 0; i < count; ++i) {

@@ -36,8 +36,12 @@
 //    could be split: every pair of the classroom's 631 furniture objects was then refined down
 //    to their flat parts, 11.8M links at --error 1e-2.)
 // The bound is taken unoccluded, so partial visibility (0 < V < 1) refines like full visibility;
-// V is only computed for accepted links. A link with V = 0 (or facing away at this level) is kept
-// dormant and re-evaluated in later rounds instead of being dropped for good.
+// V is only computed for accepted links. Where partial visibility goes wrong at an accepted link
+// (a source bright exactly where it is hidden: a ceiling 2 cm above a lamp) refining would not
+// help, since every one of that source's links is below ε and the error is their common bias:
+// the source's visibility points are drawn by power instead (visibility.h, sample_element_by_power).
+// A link with V = 0 (or facing away at this level) is kept dormant and re-evaluated in later
+// rounds instead of being dropped for good.
 #pragma once
 #include "radiosity/element_hierarchy.h"
 

@@ -101,6 +101,59 @@ void sample_triangles_by_area(const TriangleMesh& mesh, std::span<const uint32_t
   }
 }
 
+void sample_element_by_power(const ElementHierarchy& h, std::span<const float> radiosity, uint32_t e, Pcg32& rng,
+                             std::span<SurfaceSample> out) {
+  if (out.empty()) return;
+  StratifiedPattern pattern(uint32_t(out.size()), rng);
+  for (uint32_t i = 0; i < out.size(); ++i) {
+    double u;  // stratified; re-used, rescaled, at every level of the descent (inverse CDF)
+    float u2;
+    pattern.point(i, rng, u, u2);
+    uint32_t x = e;
+    while (h.has_children(x)) {
+      const uint32_t first = h.first_child[x], count = h.child_count[x];
+      double weight[8], total = 0;
+      bool by_power = true;
+      for (uint32_t k = 0; k < count && k < 8; ++k) {
+        const uint32_t c = first + k;
+        const float b = c < radiosity.size() ? radiosity[c] : 0.0f;
+        weight[k] = double(std::max(0.0f, b)) * double(h.moments[c].area_m2);
+        total += weight[k];
+      }
+      if (!(total > 0) || count > 8) by_power = false;
+      if (!by_power) {
+        total = 0;
+        for (uint32_t k = 0; k < count && k < 8; ++k) total += weight[k] = double(h.moments[first + k].area_m2);
+      }
+      if (!(total > 0)) break;  // degenerate children: sample x itself
+      const double target = u * total;
+      double below = 0;
+      uint32_t k = 0;
+      while (k + 1 < std::min(count, 8u) && below + weight[k] <= target) below += weight[k++];
+      u = weight[k] > 0 ? std::clamp((target - below) / weight[k], 0.0, 0x1.fffffffffffffp-1) : 0.5;
+      x = first + k;
+    }
+    const float u1 = std::min(float(u), 0x1.fffffep-1f);
+    if (is_planar(h.kind[x])) {
+      const auto& t = h.corners[x];
+      out[i].position = triangle_point(t[0], t[1], t[2], u1, u2);
+      out[i].normal = h.face_normal[h.node[x]];
+      out[i].triangle = h.node[x];
+      continue;
+    }
+    // Unsplit cluster: its faces by area, the remaining u picking the face and its place on it.
+    const uint32_t lo = h.first_face[x], n = h.face_total[x];
+    const double base = h.face_area_prefix[lo], span = h.face_area_prefix[lo + n] - base;
+    const double target = base + u * span;
+    const double* begin = h.face_area_prefix.data() + lo + 1;
+    size_t k = size_t(std::upper_bound(begin, begin + n, target) - begin);
+    k = std::min<size_t>(k, n - 1);
+    const double start = h.face_area_prefix[lo + k], width = h.face_area_prefix[lo + k + 1] - start;
+    const float local = width > 0 ? float(std::clamp((target - start) / width, 0.0, 1.0)) : 0.5f;
+    out[i] = make_sample(*h.mesh, h.face_order[lo + k], std::min(local, 0x1.fffffep-1f), u2);
+  }
+}
+
 bool segment_ray(const RayScene& rays, const SurfaceSample& a, const SurfaceSample& b, RayScene::OcclusionRay& ray) {
   const float eps = rays.epsilon();
   const Vec3f d = b.position - a.position;

@@ -11,6 +11,7 @@
 #include <cstdint>
 #include <span>
 
+#include "radiosity/element_hierarchy.h"
 #include "scene/math.h"
 #include "scene/ray_scene.h"
 #include "scene/triangle_mesh.h"
@@ -89,6 +90,23 @@ void sample_triangle(const Vec3f& p0, const Vec3f& p1, const Vec3f& p2, const Ve
 void sample_triangles_by_area(const TriangleMesh& mesh, std::span<const uint32_t> triangles,
                               std::span<const double> cumulative_area, double area_before, Pcg32& rng,
                               std::span<SurfaceSample> out);
+
+// Stratified points on element e of the hierarchy distributed by POWER where the hierarchy knows
+// it, by area below that: each point descends from e through the materialised children, picking
+// child c with probability radiosity[c]·A_c / Σ radiosity·A (area when that sum is 0 or the span
+// is too short), and is then uniform by area on the first element without children (a
+// (sub-)triangle, or a cluster's faces by area).
+// Why (the visibility of a link from a source of non-uniform radiosity): the link carries
+//     Φ = ∫_s ∫_r B(x) G(x,y) v(x,y) dy dx  ≈  B̄_s · A_s · Ḡ · V,   V = ∫∫ B v / ∫∫ B,
+// the POWER-weighted visible fraction. Area-uniform points estimate ∫∫ v / ∫∫ 1 instead, which is
+// the same only while B and v are uncorrelated over s. Near contact they are not: a ceiling
+// element 2 cm above a lamp is bright exactly where the lamp hides it from the room, so with
+// area-uniform points its light escaped past the lamp (test_fcr_near_contact at ε = 1e-3: floor
+// 7.7×, walls 5.2× the path tracer; +23%, +18% with these points, within 5% once the
+// sub-triangles resolve the spot's edge). Costs no extra rays: the same count, drawn elsewhere. Only the end that RADIATES is weighted; the receiving end stays
+// area-uniform (the link stands for the receiver's mean irradiance).
+void sample_element_by_power(const ElementHierarchy& h, std::span<const float> radiosity, uint32_t e, Pcg32& rng,
+                             std::span<SurfaceSample> out);
 
 // Is the segment a → b free of occluders? The two triangles of a and b never occlude. Each end is
 // lifted off its surface by RayScene::epsilon() along its normal, on the side facing the other end

@@ -199,6 +199,8 @@ GatherContext make_gather_context(const Scene& scene, const FcrResult& result, c
     const Vec3f& n = h.face_normal[h.node[e]];
     for (int ch = 0; ch < 3; ++ch) c.planar_radiosity[e][ch] = std::max(0.0f, n.dot(result.power[e][ch])) / area;
   }
+  c.planar_luminance.resize(ne);
+  for (uint32_t e = 0; e < ne; ++e) c.planar_luminance[e] = luminance(c.planar_radiosity[e]);
   return c;
 }
 
@@ -397,8 +399,9 @@ Rgb traced_link_irradiance(const GatherContext& context, uint32_t link_index, co
   if (!(contribution.maxCoeff() > 0.0f) || (options.trust_unoccluded_links && link.visibility >= 1.0f))
     return contribution;
   if (is_planar(h.kind[s])) {
-    const std::array<Vec3f, 3>& tri = h.corners[s];
-    sample_triangle(tri[0], tri[1], tri[2], h.face_normal[h.node[s]], h.node[s], rng, to.first(size_t(k)));
+    // By power among the source's sub-triangles, as the solver's V (visibility.h): a source lit
+    // unevenly near contact is bright exactly where an occluder hides it.
+    sample_element_by_power(h, context.planar_luminance, s, rng, to.first(size_t(k)));
     visibility_rays += size_t(k);
   } else {
     const Vec3f facing = x - h.centroid[s];

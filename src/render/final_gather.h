@@ -118,6 +118,9 @@ struct GatherContext {
   std::vector<double> roulette_hazard;
   std::vector<uint32_t> triangle_element;  // per mesh triangle: its deepest materialised element
   std::vector<Rgb> planar_radiosity;       // per element (planar only): max(0, n·P⃗)/A per channel
+  // Per element (planar only): the luminance of planar_radiosity, the weights by which a planar
+  // source's visibility points are drawn among its sub-triangles (sample_element_by_power).
+  std::vector<float> planar_luminance;
   // Per element: Σ of the folded links' vector irradiance at the element and all its ancestors
   // (the solver's push), so a pixel reads one vector per channel: E_folded = n·folded[leaf].
   std::vector<ChannelVectors> folded_irradiance;

@@ -1,19 +1,31 @@
 // A lamp facing up 2 cm under the ceiling of a closed room (the classroom's and the corridor's
-// luminaires: the up-facing twin of a two-sided lamp strip under its housing or ceiling). The
-// lamp's bounding sphere overlaps the room's, so a point of the room can lie in any direction
-// from the lamp: the oracle's projected-area bound must not be zero toward the room's centroid
-// below it (refinement_oracle.cpp, spread_of). It was: the lamp → room link was accepted as
-// carrying nothing, never refined, and the whole room stayed black.
+// luminaires: the up-facing twin of a two-sided lamp strip under its housing or ceiling).
+//  • The lamp's bounding sphere overlaps the room's, so a point of the room can lie in any
+//    direction from the lamp: the oracle's projected-area bound must not be zero toward the room's
+//    centroid below it (refinement_oracle.cpp, spread_of). It was: the lamp → room link was
+//    accepted as carrying nothing, never refined, and the whole room stayed black.
+//  • The bright spot on the ceiling right above the lamp sends most of its light back onto the
+//    black lamp. With visibility points uniform over a source element's AREA, a ceiling element
+//    holding part of the spot let that light escape past the lamp (its mean radiosity comes from
+//    the hidden spot, its visible fraction from the rest): at ε = 1e-3 the floor was 7.7×, the
+//    walls 5.2× the path tracer, reflected power 0.905 of the emitted. Drawing the source's
+//    points by POWER (visibility.h, sample_element_by_power) fixed it: +23% / +18%, 0.588.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstdio>
 
+#include "cluster/face_clustering.h"
+#include "radiosity/face_cluster_radiosity.h"
 #include "radiosity_test_scenes.h"
+#include "scene/mesh_topology.h"
 
 namespace facerad::test {
 namespace {
 
-TEST(FcrNearContact, LampFacingTheCeilingFromTwoCentimetresLightsTheRoom) {
+// The 4 × 4 × 3 m room (ρ = 0.5 everywhere, objects floor, ceiling, x-, x+, y-, y+) with a black
+// 0.4 × 0.4 m lamp (Le = 1) facing +z `gap` below the ceiling's centre (object 6).
+Scene near_contact_room(float gap) {
   Scene scene;
   const uint32_t wall = add_material(scene, "wall", Rgb::Constant(0.5f), Rgb::Zero());
   const uint32_t lamp = add_material(scene, "lamp", Rgb::Zero(), Rgb::Constant(1.0f));
@@ -24,8 +36,30 @@ TEST(FcrNearContact, LampFacingTheCeilingFromTwoCentimetresLightsTheRoom) {
   add_quad(scene, "x+", {x, 0, 0}, {x, 0, z}, {x, y, z}, {x, y, 0}, wall, 1);
   add_quad(scene, "y-", {0, 0, 0}, {0, 0, z}, {x, 0, z}, {x, 0, 0}, wall, 1);
   add_quad(scene, "y+", {0, y, 0}, {x, y, 0}, {x, y, z}, {0, y, z}, wall, 1);
-  add_quad(scene, "lamp", {1.8f, 1.8f, z - 0.02f}, {2.2f, 1.8f, z - 0.02f}, {2.2f, 2.2f, z - 0.02f},
-           {1.8f, 2.2f, z - 0.02f}, lamp, 1);  // counter-clockwise from above: faces +z
+  add_quad(scene, "lamp", {1.8f, 1.8f, z - gap}, {2.2f, 1.8f, z - gap}, {2.2f, 2.2f, z - gap},
+           {1.8f, 2.2f, z - gap}, lamp, 1);  // counter-clockwise from above: faces +z
+  return scene;
+}
+
+// Point-to-parallel-rectangle form factor, the point at height h above one corner of an a × b
+// rectangle (Howell's catalogue B-3): F = (1/2π)[A/√(1+A²) atan(B/√(1+A²)) + B/√(1+B²) atan(A/√(1+B²))],
+// A = a/h, B = b/h.
+double corner_form_factor(double a, double b, double h) {
+  const double A = a / h, B = b / h, sa = std::sqrt(1 + A * A), sb = std::sqrt(1 + B * B);
+  return (A / sa * std::atan(B / sa) + B / sb * std::atan(A / sb)) / (2 * kPiD);
+}
+
+// F from the ceiling point (px, py) to the lamp square [lo, hi]² a height h below it: signed
+// corner rectangles (inclusion–exclusion).
+double lamp_form_factor(double px, double py, double lo, double hi, double h) {
+  auto corner = [&](double u, double v) {
+    return (u >= 0 ? 1 : -1) * (v >= 0 ? 1 : -1) * corner_form_factor(std::abs(u), std::abs(v), h);
+  };
+  return corner(hi - px, hi - py) - corner(lo - px, hi - py) - corner(hi - px, lo - py) + corner(lo - px, lo - py);
+}
+
+TEST(FcrNearContact, LampFacingTheCeilingFromTwoCentimetresLightsTheRoom) {
+  const Scene scene = near_contact_room(0.02f);
   ASSERT_GT(scene.mesh.normal(scene.mesh.triangle_count() - 1).z(), 0.99f);
   RadiosityStats stats;
   const std::vector<Rgb> mean = fcr_object_means(scene, 1e-3, &stats);
@@ -33,9 +67,82 @@ TEST(FcrNearContact, LampFacingTheCeilingFromTwoCentimetresLightsTheRoom) {
   std::printf("emitted %.4g W, reflected %.4g W (%zu links)\n", emitted, reflected, stats.links);
   // The room is closed and the lamp faces the ceiling: every emitted watt lands on a wall of
   // ρ = 0.5 at the first bounce, so the reflected power is at least 0.5 × emitted (later bounces
-  // only add). 0.45 leaves 10% for fcr's error at ε = 1e-3; before the fix it was 0.
+  // only add). 0.45 leaves 10% for fcr's error at ε = 1e-3; before the spread fix it was 0.
   EXPECT_GT(reflected, 0.45 * emitted);
   EXPECT_GT(mean[0].mean(), 0.0f) << "the floor is lit (by the ceiling's reflection)";
+}
+
+// Semi-analytic: the ceiling's irradiance from the lamp is E(x) = π·L·F(x → lamp) (Lambert), its
+// first-bounce radiosity ρE(x), and the fraction F(x → lamp) of that falls back onto the black
+// lamp. So the first bounce sends P_esc = ρπL(∫F − ∫F²) past the lamp into the room: 7.1% of the
+// emitted power (∫F² / ∫F = 0.859: the spot returns 86% of its light). The room then reflects a
+// share ρ of what arrives per bounce, and the lamp absorbs some, so the total reflected power is
+// at most ρπL∫F + P_esc·(ρ + ρ² + ...) = ρπL∫F + P_esc (ρ = 0.5): 0.571 of the emitted. fcr must
+// stay below that bound (0.87 with area-uniform points at these settings) and above the first
+// bounce alone. Then, per surface, against the path tracer.
+TEST(FcrNearContact, RoomMatchesThePathTracerAndTheLambertBound) {
+  const Scene scene = near_contact_room(0.02f);
+  // ∫F and ∫F² over the ceiling: 2.5 mm cells over [1.5, 2.5]² (F falls from 1 to 0 over ~4 cm
+  // at the lamp's edge), 2 cm cells elsewhere (F < 1e-4 there, F² negligible).
+  double sum_f = 0, sum_f2 = 0;
+  for (int pass = 0; pass < 2; ++pass) {
+    const double lo = pass == 0 ? 1.5 : 0.0, hi = pass == 0 ? 2.5 : 4.0;
+    const int n = pass == 0 ? 400 : 200;
+    const double cell = (hi - lo) / n;
+    for (int i = 0; i < n; ++i)
+      for (int j = 0; j < n; ++j) {
+        const double px = lo + (i + 0.5) * cell, py = lo + (j + 0.5) * cell;
+        if (pass == 1 && px > 1.5 && px < 2.5 && py > 1.5 && py < 2.5) continue;
+        const double f = lamp_form_factor(px, py, 1.8, 2.2, 0.02);
+        sum_f += f * cell * cell;
+        sum_f2 += f * f * cell * cell;
+      }
+  }
+  const double rho = 0.5, lamp_area = 0.16, emitted = kPiD * lamp_area;
+  // ∫F = A_lamp·F(lamp → ceiling) ≤ A_lamp: a check of the quadrature (0.99992 measured).
+  EXPECT_NEAR(sum_f / lamp_area, 1.0, 1e-3);
+  const double escaping = rho * kPiD * (sum_f - sum_f2);
+  const double bound = rho * kPiD * sum_f + escaping;
+  std::printf("Lambert: the spot returns %.4f of its light; escaping %.4f of the emitted; reflected <= %.4f\n",
+              sum_f2 / sum_f, escaping / emitted, bound / emitted);
+
+  // fcr at ε = 3e-4 with sub-triangles down to 1e-6 of the scene's area (the 1e-5 default stops
+  // at 6 cm sub-triangles, coarser than the 4 cm over which the spot falls off at the lamp's
+  // edge: floor +23%, walls +18% there).
+  const ClusterTree tree = build_cluster_tree(scene.mesh, build_topology(scene.mesh));
+  const RayScene rays(scene.mesh);
+  FcrOptions options;
+  options.error = 3e-4;
+  options.min_element_area_fraction = 1e-6;
+  const RadiositySolution solution = solve_face_cluster_radiosity(scene, tree, rays, options);
+  const std::vector<Rgb> fcr = object_mean_radiance(scene, solution);
+  const double reflected = solution.stats.reflected_power;
+  std::printf("fcr: reflected %.4f of the emitted, %zu links\n", reflected / emitted, solution.stats.links);
+  // 1% either way: fcr's own error, its excess in the room (walls +5%, below) is 0.3% of the
+  // emitted power here (measured: reflected 0.5734 against the bound's 0.5706).
+  EXPECT_GT(reflected, rho * kPiD * sum_f * 0.99);  // the first bounce alone
+  EXPECT_LT(reflected, bound * 1.01);
+
+  // The path tracer: 10^6 points per object; the floor's mean has a standard error of 3.6%, the
+  // four walls' pooled mean 1.8% (the light reaches them only off the small bright spot).
+  const PathTracedMeans reference = object_mean_radiance_path_traced(scene, rays, 1000000, 3);
+  const double floor_pt = reference.mean[0][0], floor_se = reference.standard_error[0][0];
+  double walls_pt = 0, walls_var = 0, walls_fcr = 0;
+  for (int o = 2; o < 6; ++o) {
+    walls_pt += 0.25 * reference.mean[o][0];
+    walls_var += 0.0625 * reference.standard_error[o][0] * reference.standard_error[o][0];
+    walls_fcr += 0.25 * fcr[o][0];  // the four walls have equal areas
+  }
+  const double walls_se = std::sqrt(walls_var);
+  std::printf("floor: fcr %.4g, path traced %.4g ± %.2g (%+.1f%%)\n", fcr[0][0], floor_pt, floor_se,
+              100 * (fcr[0][0] / floor_pt - 1));
+  std::printf("walls: fcr %.4g, path traced %.4g ± %.2g (%+.1f%%)\n", walls_fcr, walls_pt, walls_se,
+              100 * (walls_fcr / walls_pt - 1));
+  // Tolerances: 3 standard errors of the reference (the test cannot fail by the reference's
+  // noise) plus 5% for fcr (measured +0.7% floor, +4.9% walls; at ε = 1e-4 +1%, −3%, so it
+  // converges); area-uniform points give 7.0× and 4.7× at these settings.
+  EXPECT_NEAR(fcr[0][0] / floor_pt, 1.0, 0.05 + 3 * floor_se / floor_pt);
+  EXPECT_NEAR(walls_fcr / walls_pt, 1.0, 0.05 + 3 * walls_se / walls_pt);
 }
 
 }  // namespace

@@ -2,10 +2,13 @@
 // fully blocked), a binomial bound where it is a fraction, and the samplers' stratification.
 #include <gtest/gtest.h>
 
+#include <array>
 #include <numeric>
 
+#include "cluster/face_clustering.h"
 #include "radiosity/visibility.h"
 #include "radiosity_test_scenes.h"
+#include "scene/mesh_topology.h"
 
 namespace facerad::test {
 namespace {
@@ -113,6 +116,61 @@ TEST(Visibility, SamplesAreReproduciblePerLink) {
   EXPECT_TRUE(all_same);
   EXPECT_TRUE(any_different);
   EXPECT_NE(link_seed(1, 2), link_seed(2, 1));
+}
+
+// sample_element_by_power: a triangle split into four sub-triangles draws its points among them
+// in proportion to radiosity × area (the children have equal areas), by area when every child is
+// dark, and stratified, so the counts are exact to within one point of n·share.
+TEST(Visibility, PowerSamplingFollowsTheChildrensPower) {
+  const Scene scene = parallel_unit_squares(1.0f, 1);
+  const ClusterTree tree = build_cluster_tree(scene.mesh, build_topology(scene.mesh));
+  ElementHierarchyOptions options;
+  options.min_element_area_m2 = 1e-3f;
+  ElementHierarchy h = build_element_hierarchy(scene, tree, options);
+  uint32_t triangle = kInvalidIndex;
+  for (uint32_t e = 0; e < h.element_count() && triangle == kInvalidIndex; ++e) {
+    if (h.kind[e] == ElementKind::kTriangle) triangle = e;
+    else if (h.can_split(e)) ASSERT_TRUE(h.materialize_children(e));
+  }
+  ASSERT_NE(triangle, kInvalidIndex);
+  ASSERT_TRUE(h.materialize_children(triangle));
+  ASSERT_EQ(h.child_count[triangle], 4);
+  const uint32_t first = h.first_child[triangle];
+  // Which child holds p (barycentric coordinates within a small tolerance of the float corners).
+  auto child_of = [&](const Vec3f& p) {
+    for (uint32_t k = 0; k < 4; ++k) {
+      const auto& t = h.corners[first + k];
+      const Vec3f n = (t[1] - t[0]).cross(t[2] - t[0]);
+      const float a = n.dot((t[1] - p).cross(t[2] - p)), b = n.dot((t[2] - p).cross(t[0] - p)),
+                  c = n.dot((t[0] - p).cross(t[1] - p)), tol = -1e-6f * n.squaredNorm();
+      if (a >= tol && b >= tol && c >= tol) return int(k);
+    }
+    return -1;
+  };
+  auto counts = [&](const std::vector<float>& radiosity, size_t n) {
+    std::vector<SurfaceSample> out(n);
+    Pcg32 rng(link_seed(triangle, 1), 0);
+    sample_element_by_power(h, radiosity, triangle, rng, out);
+    std::array<int, 4> count{};
+    for (const SurfaceSample& s : out) {
+      EXPECT_EQ(s.triangle, h.node[triangle]);
+      const int k = child_of(s.position);
+      EXPECT_GE(k, 0) << "a point off the triangle";
+      if (k >= 0) ++count[size_t(k)];
+    }
+    return count;
+  };
+  std::vector<float> radiosity(h.element_count(), 0.0f);
+  const size_t n = 64;
+  // Every child dark: by area, 16 each.
+  for (int c : counts(radiosity, n)) EXPECT_NEAR(c, 16, 1);
+  // Children at 3 : 1 : 0 : 0: 48, 16, 0, 0.
+  radiosity[first] = 3.0f, radiosity[first + 1] = 1.0f;
+  const auto weighted = counts(radiosity, n);
+  EXPECT_NEAR(weighted[0], 48, 1);
+  EXPECT_NEAR(weighted[1], 16, 1);
+  EXPECT_EQ(weighted[2], 0);
+  EXPECT_EQ(weighted[3], 0);
 }
 
 }  // namespace

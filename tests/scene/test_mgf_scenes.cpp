@@ -372,21 +372,21 @@ double expect_surfaces_within_5_percent(const char* scene, const std::vector<Sur
 // samples per pixel so that its per-surface means carry < 1.5% noise (checked per surface).
 // The classroom's path tracer runs 1024 samples per pixel: at 256 its noisiest surfaces' standard
 // errors were 1.8-2.2% and none passed the 1.5% bar.
-// DISABLED: fcr is fast now but not within 5%. Measured on this 2-core machine (load 3-5), fcr
-// 2.0 s wall for the whole command (~150k links), the path tracer 2.8 s; judged: wit +0.2%,
-// lichtgrijsgroenbruin +8.5%, tafelbladwit +3.9%; not judged (reference noise > 1.5%):
-// blauwerlichtgrijs −6.2%, lichtgrijsblauw +1.3%, chair backs (stoelleuningkleur) −37%, table
-// legs −34%. What is left: the lamp strips are two-sided, 2 cm under their reflective housings
-// (rd 0.8), and radiosity overestimates what such a near-contact source's lit patch sends on: a
-// lamp facing a ceiling from 2 cm in a closed room renders 2.6× the path tracer with fcr and 2.2×
-// with progressive (its light should mostly fall back onto the black lamp; a coarse source
-// element with one mean radiosity and area-uniform visibility samples lets it escape). The same
-// comparison passed (worst 3.8%) only while fcr also LOST that up-facing light (the oracle's
-// spread bug fixed in refinement_oracle.cpp, spread_of): two errors cancelling. Small, dark
+// Measured on this 2-core machine (load ~7), fcr 3.3 s wall for the whole command (~150k links),
+// the path tracer 5.0 s, the test 9 s: judged wit −3.9%, lichtgrijsgroenbruin +3.7%,
+// tafelbladwit −0.4%; not judged (reference noise > 1.5%): blauwerlichtgrijs −12.2%,
+// lichtgrijsblauw −3.1%, chair backs (stoelleuningkleur) −42%, table legs −33%. Small, dark
 // furniture (ρ ≈ 0.1) is dark because ε bounds absolute, not relative, error.
-// Before the folded-cluster fix: 11.8M links, 239 s of refinement and 9.1 GB at --error 1e-2,
-// and the image 28% darker than the path tracer's.
-TEST(MgfCompare, DISABLED_ClassroomFcrMatchesThePathTracerPerSurface) {
+// History: the lamp strips are two-sided, 2 cm under their reflective housings (rd 0.8), and the
+// housing right above a lamp is bright exactly where the lamp hides it from the room. With
+// visibility points uniform over a source element's area that light escaped (lichtgrijsgroenbruin
+// +8.5%, tafelbladwit +3.9%; test_fcr_near_contact: floor 7.7× the path tracer); the points are
+// drawn by power now (visibility.h, sample_element_by_power; the gather draws its points on
+// planar sources the same way). The comparison had passed once before (worst 3.8%) only while fcr
+// also LOST that up-facing light (the oracle's spread bug fixed in refinement_oracle.cpp,
+// spread_of): two errors cancelling. Before the folded-cluster fix: 11.8M links, 239 s of
+// refinement and 9.1 GB at --error 1e-2, and the image 28% darker than the path tracer's.
+TEST(MgfCompare, ClassroomFcrMatchesThePathTracerPerSurface) {
   REQUIRE_SHARED_MGF();
   double fcr_seconds = 0, path_seconds = 0;
   const auto surfaces = compare_fcr_with_path_tracer(shared_mgf() / "salon" / "classroom.mgf", 48, 48,
