@@ -460,11 +460,13 @@ ClusterTree contract_dual_graph(const TriangleMesh& mesh, const MeshTopology& to
 
   if (options.heap == ClusterOptions::Heap::kLazy) {
     // Entries are lower bounds: every live edge has exactly one entry whose key equals its
-    // `queued` value, and queued <= cost. A cost that drops is pushed at once (queued = cost);
-    // a cost that rises is left alone, and when the old, lower entry surfaces the edge is
-    // pushed again at its current cost. The popped (key, edge) is therefore always the least
-    // (cost, edge) over live edges: the same greedy order as pushing every change, with far
-    // fewer pushes and pops (a merge mostly raises its neighbours' costs).
+    // `queued` value, and queued <= cost. A cost (or bound) that drops is pushed at once
+    // (queued = it); one that rises is left alone, and when the old, lower entry surfaces the
+    // edge is pushed again at its current bound (deferred) or cost, unless that is still below
+    // every other key (heap.second()). A (key, edge) is contracted only when key equals the
+    // evaluated cost, so it is always the least (cost, edge) over live edges: the same greedy
+    // order as pushing every change, with far fewer pushes and pops (a merge mostly raises its
+    // neighbours' costs).
     LazyHeap heap;
     {
       std::vector<uint64_t> keys(m);
