@@ -395,6 +395,13 @@ TEST(MgfCompare, ClassroomFcrMatchesThePathTracerPerSurface) {
   expect_surfaces_within_5_percent("classroom", surfaces, 30);
 }
 
+// DISABLED: fcr is still too bright here, and the path tracer at 256 spp leaves every surface
+// above the 1.5% noise bar (none is judged). Measured (load ~7): fcr 10.3 s, path tracer 3.5 s
+// wall; walls (muur) +17.0%, floor (vloer) +16.4%, ceiling (plafond) +21.1%, rood +7.5%, not
+// judged (reference noise 1.8-4.2%). Before the power-weighted visibility points (visibility.h,
+// sample_element_by_power): +43.6%, +46.6%, +44.9%, +19.5%. What is left is not diagnosed; one
+// candidate (not checked here) is the default minimum element area, which left the near-contact
+// room +18..+23% until finer sub-triangles resolved its lamp's spot (test_fcr_near_contact).
 TEST(MgfCompare, DISABLED_HospitalFcrMatchesThePathTracerPerSurface) {  // as the classroom
   REQUIRE_SHARED_MGF();
   // hosp.mgf (the README's scene) with grey stand-ins for the ../Materials libraries it includes
