@@ -47,6 +47,24 @@ uint64_t hierarchy_hash(const ClusterTree& tree) {
   return h;
 }
 
+// FNV-1a over everything the node geometry pass writes (areas, planes, normals, fit errors, boxes):
+// equal hashes mean a change to that pass left every stored value bit for bit as it was.
+uint64_t geometry_hash(const ClusterTree& tree) {
+  uint64_t h = 1469598103934665603ull;
+  auto mix = [&](const auto& v) {
+    const unsigned char* p = reinterpret_cast<const unsigned char*>(v.data());
+    for (size_t i = 0; i < v.size() * sizeof(v[0]); ++i) h = (h ^ p[i]) * 1099511628211ull;
+  };
+  mix(tree.area);
+  mix(tree.plane_normal);
+  mix(tree.plane_d);
+  mix(tree.mean_normal);
+  mix(tree.fit_error);
+  mix(tree.obb);
+  mix(tree.aabb);
+  return h;
+}
+
 // The heap bytes the tree's arrays hold.
 double tree_bytes(const ClusterTree& t) {
   auto bytes = [](const auto& v) { return double(v.capacity() * sizeof(v[0])); };
@@ -140,6 +158,7 @@ void run(const std::string& name, const TriangleMesh& mesh, const ClusterOptions
     for (uint32_t c : tree.children[i]) live_merged -= tree.is_leaf(c) ? 0 : 1;
     peak_live_merged = std::max(peak_live_merged, live_merged);
   }
+  std::printf("  node geometry hash %016llx\n", (unsigned long long)geometry_hash(tree));
   std::printf("  tree depth %u (log2 n = %.1f), hierarchy hash %016llx; at most %zu merged clusters alive at once "
               "(%.2f n: the sums pool touched %.0f bytes/face)\n",
               depth_max, std::log2(n), (unsigned long long)hierarchy_hash(tree), peak_live_merged,
