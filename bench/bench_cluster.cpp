@@ -158,6 +158,15 @@ void run(const std::string& name, const TriangleMesh& mesh, const ClusterOptions
     for (uint32_t c : tree.children[i]) live_merged -= tree.is_leaf(c) ? 0 : 1;
     peak_live_merged = std::max(peak_live_merged, live_merged);
   }
+  {
+    // The exact OBBs' work: each exact node projects the corners of all its faces.
+    const uint32_t exact_limit = std::max<uint32_t>(1, options.exact_box_faces);
+    size_t exact_faces = 0, exact_nodes = 0;
+    for (size_t i = 0; i < tree.node_count(); ++i)
+      if (tree.face_total[i] <= exact_limit) exact_faces += tree.face_total[i], ++exact_nodes;
+    std::printf("  exact OBBs (<= %u faces): %zu nodes, %.2f n faces projected (3 corners each)\n", exact_limit,
+                exact_nodes, double(exact_faces) / n);
+  }
   std::printf("  node geometry hash %016llx\n", (unsigned long long)geometry_hash(tree));
   std::printf("  tree depth %u (log2 n = %.1f), hierarchy hash %016llx; at most %zu merged clusters alive at once "
               "(%.2f n: the sums pool touched %.0f bytes/face)\n",
