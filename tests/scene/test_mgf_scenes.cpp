@@ -396,12 +396,25 @@ TEST(MgfCompare, ClassroomFcrMatchesThePathTracerPerSurface) {
 }
 
 // DISABLED: fcr is still too bright here, and the path tracer at 256 spp leaves every surface
-// above the 1.5% noise bar (none is judged). Measured (load ~7): fcr 10.3 s, path tracer 3.5 s
-// wall; walls (muur) +17.0%, floor (vloer) +16.4%, ceiling (plafond) +21.1%, rood +7.5%, not
-// judged (reference noise 1.8-4.2%). Before the power-weighted visibility points (visibility.h,
-// sample_element_by_power): +43.6%, +46.6%, +44.9%, +19.5%. What is left is not diagnosed; one
-// candidate (not checked here) is the default minimum element area, which left the near-contact
-// room +18..+23% until finer sub-triangles resolved its lamp's spot (test_fcr_near_contact).
+// above the 1.5% noise bar (none is judged). Measured at 40bcbc8 (load ~3): fcr 4.4 s, path
+// tracer 1.8 s wall; walls (muur) +17.0%, floor (vloer) +16.4%, ceiling (plafond) +21.1%, rood
+// +7.5%, not judged (reference noise 1.8-4.2%). Before the power-weighted visibility points
+// (visibility.h, sample_element_by_power): +43.6%, +46.6%, +44.9%, +19.5%.
+// Diagnosed: the excess is the UP-facing emission of the two-sided (MGF default) lamps.
+// structure.mgf hangs its square and strip lights (squarelight.mgf, rectlight.mgf) at z = 2.499,
+// 1 mm under the ceiling (z = 2.5); lampi4's tubes sit in housings. With every lamp material
+// (strafferlicht, bovenlicht, lamplight_mat) patched to `sides 1` (facing down, as their
+// polygons are wound) in both renders: walls -0.7%, floor -0.2%, ceiling +7.4% (±4.1%), rood
+// -5.6% (±7.4%), while the path tracer's own means move < 0.5% (muur 0.04595 -> 0.04573): the
+// light sent up into the 1 mm gap is physically trapped there, and fcr lets ~17% of the
+// direct light escape from the ceiling elements above the lamps. Not a fix: it does not
+// converge. Minimum element area (FcrOptions::min_element_area_fraction, default 1e-5) at
+// --error 1e-3: 1e-6 walls +8.2%, floor +8.7%, ceiling +16.9%; 1e-7 +7.7%, +7.3%, +16.0%;
+// at 1e-6 --error 3e-4 it is WORSE again (+16.8%, +15.1%, +25.9%; 16.6 s), and 1e-7 with
+// --error 3e-4 / 1e-4 ran 103 s / 220 s, 8.1 / 17 GB peak, and the fcr command failed. With
+// only the ceiling lamps one-sided (lampi4's left two-sided) fcr also failed, after 220 s: not
+// understood. The penumbra at a lamp's edge is ~1 mm wide (the gap), far below any element
+// size reached; sub-triangles near lamps would need ~1 mm, or the gap's light must be trapped.
 TEST(MgfCompare, DISABLED_HospitalFcrMatchesThePathTracerPerSurface) {  // as the classroom
   REQUIRE_SHARED_MGF();
   // hosp.mgf (the README's scene) with grey stand-ins for the ../Materials libraries it includes
