@@ -415,6 +415,9 @@ TEST(MgfCompare, ClassroomFcrMatchesThePathTracerPerSurface) {
 // only the ceiling lamps one-sided (lampi4's left two-sided) fcr also failed, after 220 s: not
 // understood. The penumbra at a lamp's edge is ~1 mm wide (the gap), far below any element
 // size reached; sub-triangles near lamps would need ~1 mm, or the gap's light must be trapped.
+// Not only a 1 mm problem: with structure.mgf's lamps lowered to z = 2.49 (1 cm gap) walls are
+// +15.7%, floor +15.3%; at z = 2.45 (5 cm) walls +10.8% (judged: ±1.4%), floor +9.3%, while
+// the path tracer itself gains 16% there (light really escapes a 5 cm gap).
 TEST(MgfCompare, DISABLED_HospitalFcrMatchesThePathTracerPerSurface) {  // as the classroom
   REQUIRE_SHARED_MGF();
   // hosp.mgf (the README's scene) with grey stand-ins for the ../Materials libraries it includes
