@@ -11,6 +11,8 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <fstream>
+#include <string>
 #include <thread>
 
 #include "render/image_io.h"
@@ -84,13 +86,31 @@ std::vector<std::string> long_render(const fs::path& out) {
           "--method", "pathtrace", "--width", "1024", "--height", "1024", "--spp", "256", "-q"};
 }
 
-// Lets the render get going (past loading and the BVH), then interrupts it.
-void let_it_run() { std::this_thread::sleep_for(std::chrono::milliseconds(kSanitized ? 3000 : 1000)); }
+// True once the process has a handler for SIGINT: bit SIGINT − 1 of SigCgt in /proc/PID/status.
+bool catches_sigint(pid_t pid) {
+  std::ifstream status("/proc/" + std::to_string(pid) + "/status");
+  std::string line;
+  while (std::getline(status, line))
+    if (line.rfind("SigCgt:", 0) == 0) return (std::stoull(line.substr(7), nullptr, 16) >> (SIGINT - 1)) & 1u;
+  return false;
+}
+
+// Lets the render get going, then returns so that the caller interrupts it. First waits (up to
+// 60 s) until facerad has installed its Ctrl-C handler: a SIGINT before that takes the default
+// action, which also exits with 130 but prints nothing, and on a loaded machine starting the
+// process (dynamic libraries, parsing) took longer than the fixed second this used to wait
+// (CI with two builds beside it). Then the fixed wait for loading and the BVH.
+void let_it_run(const Child& child) {
+  const auto start = Clock::now();
+  while (!catches_sigint(child.pid) && Clock::now() - start < std::chrono::seconds(60))
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  std::this_thread::sleep_for(std::chrono::milliseconds(kSanitized ? 3000 : 1000));
+}
 
 TEST(Interrupt, CtrlCStopsARenderQuicklyAndWritesNothing) {
   const fs::path dir = test::scratch_dir();
   Child child = spawn_facerad(long_render(dir / "out.exr"), dir / "log.txt");
-  let_it_run();
+  let_it_run(child);
   double waited = 0;
   ASSERT_EQ(waitpid(child.pid, nullptr, WNOHANG), 0) << "the render ended before the interrupt: " << test::read_file(dir / "log.txt");
   kill(child.pid, SIGINT);
@@ -109,7 +129,7 @@ TEST(Interrupt, CtrlCWithPartialWritesTheFinishedTiles) {
   std::vector<std::string> args = long_render(dir / "out.exr");
   args.push_back("--partial");
   Child child = spawn_facerad(args, dir / "log.txt");
-  let_it_run();
+  let_it_run(child);
   kill(child.pid, SIGINT);
   double waited = 0;
   // Writing a 1024² float EXR adds a fraction of a second to the stop.
@@ -139,7 +159,7 @@ TEST(Interrupt, CtrlCStopsProgressiveRadiosityQuicklyAndWritesNothing) {
                                (dir / "out.exr").string(), "--method", "progressive", "--mesh-area", "100",
                                "--threshold", "1e-9", "--width", "32", "--height", "32"},
                               dir / "log.txt");
-  let_it_run();
+  let_it_run(child);
   ASSERT_EQ(waitpid(child.pid, nullptr, WNOHANG), 0) << "the solve ended before the interrupt: " << test::read_file(dir / "log.txt");
   kill(child.pid, SIGINT);
   double waited = 0;
@@ -154,7 +174,7 @@ TEST(Interrupt, CtrlCStopsProgressiveRadiosityQuicklyAndWritesNothing) {
 TEST(Interrupt, ASecondCtrlCExitsAtOnce) {
   const fs::path dir = test::scratch_dir();
   Child child = spawn_facerad(long_render(dir / "out.exr"), dir / "log.txt");
-  let_it_run();
+  let_it_run(child);
   kill(child.pid, SIGINT);
   std::this_thread::sleep_for(std::chrono::milliseconds(2));
   kill(child.pid, SIGINT);
