@@ -145,5 +145,50 @@ TEST(FcrNearContact, RoomMatchesThePathTracerAndTheLambertBound) {
   EXPECT_NEAR(walls_fcr / walls_pt, 1.0, 0.05 + 3 * walls_se / walls_pt);
 }
 
+// The MGF hospital's luminaires in a furnace: a lamp of two back-to-back one-sided sheets (the twin
+// sheets of a two-sided MGF lamp) hung 1 mm under the ceiling of a closed 4 × 4 × 3 m room, every
+// front emitting Le and reflecting ρ. A closed enclosure of one ρ and one Eᵉ has the exact
+// solution B = π·Le/(1 − ρ) on every face, whatever its geometry, so the gap's near links (the
+// up-facing sheet and the ceiling 1 mm apart) must neither lose nor create light.
+// DISABLED: fcr CREATES light in the gap. Measured at 6bc7f19 (ε 1e-3), per object B/B* − 1:
+//   ρ 0.5: lamp up +18.6%, ceiling +2.2%, rest within 0.3%, reflected +1.8% (47k links);
+//   ρ 0.8: lamp up +67.9%, ceiling +5.4%, reflected +2.8% (197k links);
+//   ρ 0.9: the Jacobi solve diverges and the refinement runs out of memory (24 GB, OOM-killed).
+// The sheet and the ceiling patch above it see each other with F ≈ 1 both ways; an overestimate
+// of 1 + δ per transfer makes the loop gain ρ(1 + δ) per bounce, divergent once ρ(1 + δ) > 1.
+// This is the instability behind the reverted push change (9711b1b diverged on the hospital) and
+// a likely part of the hospital's +16..21%. Enable when the near-link transfer is energy-bounded
+// (a source's form factors summing to at most 1), with ρ raised to 0.9.
+TEST(FcrNearContact, DISABLED_TwoSidedLampOneMillimetreUnderTheCeilingOfAFurnaceKeepsTheBalance) {
+  Scene scene;
+  const float rho = 0.5f, le = 1.0f / kPi;
+  const uint32_t m = add_material(scene, "furnace", Rgb::Constant(rho), Rgb::Constant(le));
+  const float x = 4, y = 4, z = 3, gap = 0.001f;
+  add_quad(scene, "floor", {0, 0, 0}, {x, 0, 0}, {x, y, 0}, {0, y, 0}, m, 4);
+  add_quad(scene, "ceiling", {0, 0, z}, {0, y, z}, {x, y, z}, {x, 0, z}, m, 4);
+  add_quad(scene, "x-", {0, 0, 0}, {0, y, 0}, {0, y, z}, {0, 0, z}, m, 4);
+  add_quad(scene, "x+", {x, 0, 0}, {x, 0, z}, {x, y, z}, {x, y, 0}, m, 4);
+  add_quad(scene, "y-", {0, 0, 0}, {0, 0, z}, {x, 0, z}, {x, 0, 0}, m, 4);
+  add_quad(scene, "y+", {0, y, 0}, {x, y, 0}, {x, y, z}, {0, y, z}, m, 4);
+  const float h = z - gap;
+  add_quad(scene, "lamp up", {1.4f, 1.4f, h}, {2.6f, 1.4f, h}, {2.6f, 2.6f, h}, {1.4f, 2.6f, h}, m, 2);
+  add_quad(scene, "lamp down", {1.4f, 1.4f, h}, {1.4f, 2.6f, h}, {2.6f, 2.6f, h}, {2.6f, 1.4f, h}, m, 2);
+  RadiosityStats stats;
+  const std::vector<Rgb> mean = fcr_object_means(scene, 1e-3, &stats);
+  const double exact = le / (1.0 - rho);  // mean radiance B/π of every front
+  std::printf("%zu links, reflected %.4g W of %.4g W emitted (exact %.4g)\n", stats.links, stats.reflected_power,
+              stats.emitted_power, stats.emitted_power * rho / (1.0 - rho));
+  // Tolerance: the furnace tests of open geometry hold 1-2% (FcrFlatClusterRemainder, floating
+  // panels); the gap's 1 mm sheets are where fcr's constant elements and disc kernel are worst
+  // (the hospital's +17%), so 10% per object here, and the total within 5%: what this test
+  // guards is the balance (a diverging or exploding solve is off by orders of magnitude).
+  for (size_t o = 0; o < scene.objects.size(); ++o) {
+    std::printf("  %-10s B/B* - 1 = %+.2f%%\n", scene.objects[o].name.c_str(), 100.0 * (mean[o].mean() / exact - 1.0));
+    EXPECT_NEAR(mean[o].mean() / exact, 1.0, 0.10) << scene.objects[o].name;
+  }
+  EXPECT_NEAR(stats.reflected_power / (stats.emitted_power * rho / (1.0 - rho)), 1.0, 0.05);
+  EXPECT_LT(stats.links, 2000000u) << "the refinement ran away";
+}
+
 }  // namespace
 }  // namespace facerad::test
