@@ -23,19 +23,27 @@
 namespace facerad::test {
 namespace {
 
+// The closed room [0, 4] × [0, 4] × [0, 3] m, walls facing in (objects floor, ceiling, x-,
+// x+, y-, y+, in that order), each an n × n grid of `material`.
+constexpr float kRoomX = 4, kRoomY = 4, kRoomZ = 3;
+void add_room(Scene& scene, uint32_t material, int n) {
+  const float x = kRoomX, y = kRoomY, z = kRoomZ;
+  add_quad(scene, "floor", {0, 0, 0}, {x, 0, 0}, {x, y, 0}, {0, y, 0}, material, n);
+  add_quad(scene, "ceiling", {0, 0, z}, {0, y, z}, {x, y, z}, {x, 0, z}, material, n);
+  add_quad(scene, "x-", {0, 0, 0}, {0, y, 0}, {0, y, z}, {0, 0, z}, material, n);
+  add_quad(scene, "x+", {x, 0, 0}, {x, 0, z}, {x, y, z}, {x, y, 0}, material, n);
+  add_quad(scene, "y-", {0, 0, 0}, {0, 0, z}, {x, 0, z}, {x, 0, 0}, material, n);
+  add_quad(scene, "y+", {0, y, 0}, {x, y, 0}, {x, y, z}, {0, y, z}, material, n);
+}
+
 // The 4 × 4 × 3 m room (ρ = 0.5 everywhere, objects floor, ceiling, x-, x+, y-, y+) with a black
 // 0.4 × 0.4 m lamp (Le = 1) facing +z `gap` below the ceiling's centre (object 6).
 Scene near_contact_room(float gap) {
   Scene scene;
   const uint32_t wall = add_material(scene, "wall", Rgb::Constant(0.5f), Rgb::Zero());
   const uint32_t lamp = add_material(scene, "lamp", Rgb::Zero(), Rgb::Constant(1.0f));
-  const float x = 4, y = 4, z = 3;
-  add_quad(scene, "floor", {0, 0, 0}, {x, 0, 0}, {x, y, 0}, {0, y, 0}, wall, 1);
-  add_quad(scene, "ceiling", {0, 0, z}, {0, y, z}, {x, y, z}, {x, 0, z}, wall, 1);
-  add_quad(scene, "x-", {0, 0, 0}, {0, y, 0}, {0, y, z}, {0, 0, z}, wall, 1);
-  add_quad(scene, "x+", {x, 0, 0}, {x, 0, z}, {x, y, z}, {x, y, 0}, wall, 1);
-  add_quad(scene, "y-", {0, 0, 0}, {0, 0, z}, {x, 0, z}, {x, 0, 0}, wall, 1);
-  add_quad(scene, "y+", {0, y, 0}, {x, y, 0}, {x, y, z}, {0, y, z}, wall, 1);
+  const float z = kRoomZ;
+  add_room(scene, wall, 1);
   add_quad(scene, "lamp", {1.8f, 1.8f, z - gap}, {2.2f, 1.8f, z - gap}, {2.2f, 2.2f, z - gap},
            {1.8f, 2.2f, z - gap}, lamp, 1);  // counter-clockwise from above: faces +z
   return scene;
@@ -163,13 +171,8 @@ TEST(FcrNearContact, DISABLED_TwoSidedLampOneMillimetreUnderTheCeilingOfAFurnace
   Scene scene;
   const float rho = 0.5f, le = 1.0f / kPi;
   const uint32_t m = add_material(scene, "furnace", Rgb::Constant(rho), Rgb::Constant(le));
-  const float x = 4, y = 4, z = 3, gap = 0.001f;
-  add_quad(scene, "floor", {0, 0, 0}, {x, 0, 0}, {x, y, 0}, {0, y, 0}, m, 4);
-  add_quad(scene, "ceiling", {0, 0, z}, {0, y, z}, {x, y, z}, {x, 0, z}, m, 4);
-  add_quad(scene, "x-", {0, 0, 0}, {0, y, 0}, {0, y, z}, {0, 0, z}, m, 4);
-  add_quad(scene, "x+", {x, 0, 0}, {x, 0, z}, {x, y, z}, {x, y, 0}, m, 4);
-  add_quad(scene, "y-", {0, 0, 0}, {0, 0, z}, {x, 0, z}, {x, 0, 0}, m, 4);
-  add_quad(scene, "y+", {0, y, 0}, {x, y, 0}, {x, y, z}, {0, y, z}, m, 4);
+  const float z = kRoomZ, gap = 0.001f;
+  add_room(scene, m, 4);
   const float h = z - gap;
   add_quad(scene, "lamp up", {1.4f, 1.4f, h}, {2.6f, 1.4f, h}, {2.6f, 2.6f, h}, {1.4f, 2.6f, h}, m, 2);
   add_quad(scene, "lamp down", {1.4f, 1.4f, h}, {1.4f, 2.6f, h}, {2.6f, 2.6f, h}, {2.6f, 1.4f, h}, m, 2);
