@@ -51,6 +51,22 @@ SurfaceSample make_sample(const TriangleMesh& mesh, uint32_t t, float u1, float 
   return s;
 }
 
+// The point u1 ∈ [0, 1) of the area CDF of `triangles` (cumulative_area[k]: the area up to and
+// including triangles[k], from area_before): the first triangle whose cumulative area exceeds the
+// target, and the position of the target inside it reused as that triangle's own u1, so the
+// sample stays uniform over the whole set.
+SurfaceSample sample_by_cumulative_area(const TriangleMesh& mesh, std::span<const uint32_t> triangles,
+                                        std::span<const double> cumulative_area, double area_before, double u1,
+                                        float u2) {
+  const double target = area_before + u1 * (cumulative_area.back() - area_before);
+  size_t k = size_t(std::upper_bound(cumulative_area.begin(), cumulative_area.end(), target) - cumulative_area.begin());
+  k = std::min(k, triangles.size() - 1);
+  const double start = k == 0 ? area_before : cumulative_area[k - 1];
+  const double width = cumulative_area[k] - start;
+  const float local = width > 0.0 ? float(std::clamp((target - start) / width, 0.0, 1.0)) : 0.5f;
+  return make_sample(mesh, triangles[k], std::min(local, 0x1.fffffep-1f), u2);
+}
+
 }  // namespace
 
 uint64_t link_seed(uint64_t a, uint64_t b, uint64_t salt) {
@@ -82,22 +98,12 @@ void sample_triangles_by_area(const TriangleMesh& mesh, std::span<const uint32_t
                               std::span<const double> cumulative_area, double area_before, Pcg32& rng,
                               std::span<SurfaceSample> out) {
   if (out.empty() || triangles.empty()) return;
-  const double total = cumulative_area.back() - area_before;
   StratifiedPattern pattern(uint32_t(out.size()), rng);
   for (uint32_t i = 0; i < out.size(); ++i) {
     double u1;
     float u2;
     pattern.point(i, rng, u1, u2);
-    // Invert the area CDF: the first triangle whose cumulative area exceeds the target.
-    double target = area_before + u1 * total;
-    size_t k = size_t(std::upper_bound(cumulative_area.begin(), cumulative_area.end(), target) -
-                      cumulative_area.begin());
-    k = std::min(k, triangles.size() - 1);
-    double start = k == 0 ? area_before : cumulative_area[k - 1];
-    double width = cumulative_area[k] - start;
-    // Reuse the position inside the stratum as the triangle's own u1, so the sample stays uniform.
-    float local = width > 0.0 ? float(std::clamp((target - start) / width, 0.0, 1.0)) : 0.5f;
-    out[i] = make_sample(mesh, triangles[k], std::min(local, 0x1.fffffep-1f), u2);
+    out[i] = sample_by_cumulative_area(mesh, triangles, cumulative_area, area_before, u1, u2);
   }
 }
 
@@ -143,14 +149,8 @@ void sample_element_by_power(const ElementHierarchy& h, std::span<const float> r
     }
     // Unsplit cluster: its faces by area, the remaining u picking the face and its place on it.
     const uint32_t lo = h.first_face[x], n = h.face_total[x];
-    const double base = h.face_area_prefix[lo], span = h.face_area_prefix[lo + n] - base;
-    const double target = base + u * span;
-    const double* begin = h.face_area_prefix.data() + lo + 1;
-    size_t k = size_t(std::upper_bound(begin, begin + n, target) - begin);
-    k = std::min<size_t>(k, n - 1);
-    const double start = h.face_area_prefix[lo + k], width = h.face_area_prefix[lo + k + 1] - start;
-    const float local = width > 0 ? float(std::clamp((target - start) / width, 0.0, 1.0)) : 0.5f;
-    out[i] = make_sample(*h.mesh, h.face_order[lo + k], std::min(local, 0x1.fffffep-1f), u2);
+    out[i] = sample_by_cumulative_area(*h.mesh, std::span(h.face_order).subspan(lo, n),
+                                       std::span(h.face_area_prefix).subspan(lo + 1, n), h.face_area_prefix[lo], u, u2);
   }
 }
 
