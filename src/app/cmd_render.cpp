@@ -38,8 +38,7 @@ namespace fs = std::filesystem;
 struct RenderSettings {
   std::string scene_path;
   std::string output;
-  // TODO(fcr): the default becomes "fcr" once face cluster radiosity is wired in here.
-  std::string method = "pathtrace";
+  std::string method = "fcr";  // the renderer's own method; `pathtrace` is the reference
   int spp = 64;
   uint64_t seed = 0;
   int width = 0, height = 0;  // 0: the scene camera's
@@ -48,6 +47,7 @@ struct RenderSettings {
   float exposure = 0.0f;
   bool half = false;
   bool quiet = false;
+  bool verbose = false;  // each refinement round's statistics as it finishes
   int threads = 0;  // 0: all cores
   bool partial = false;    // on Ctrl-C, write the finished part of the image
   std::string max_memory;  // "8G"; empty: the machine's available memory
@@ -357,7 +357,9 @@ void run_render(const RenderSettings& s) {
   install_interrupt_handler();
   if (s.width < 0 || s.height < 0) throw CLI::ValidationError("--width/--height", "must be positive");
 
+  if (s.quiet && s.verbose) throw CLI::ValidationError("--verbose", "cannot be combined with --quiet");
   if (s.quiet) set_log_level(LogLevel::kWarning);
+  if (s.verbose) set_log_level(LogLevel::kVerbose);
   std::optional<tbb::global_control> threads;
   if (s.threads > 0) threads.emplace(tbb::global_control::max_allowed_parallelism, size_t(s.threads));
 
@@ -454,6 +456,8 @@ void setup_render(CLI::App& sub) {
       ->capture_default_str();
   sub.add_flag("--half", settings->half, "Write half-float EXR instead of float");
   sub.add_flag("-q,--quiet", settings->quiet, "No progress bar or statistics (warnings and errors only)");
+  sub.add_flag("-v,--verbose", settings->verbose,
+               "fcr, volume: print each refinement round (links, elements, rays, reflected power, times) as it ends");
   sub.add_option("--threads", settings->threads, "Worker threads (default: all cores)");
   sub.add_flag("--partial", settings->partial, "On Ctrl-C, still write the finished part of the image (exit status 130)");
   sub.add_option("--max-memory", settings->max_memory,

@@ -29,7 +29,7 @@ fs::path lamp_scene(const fs::path& dir, const std::string& obj = "lamp.obj", co
   return dir / obj;
 }
 
-const char* kSmall = " --width 8 --height 8 --spp 1 -q";
+const char* kSmall = " --method pathtrace --width 8 --height 8 --spp 1 -q";
 
 void expect_refused(const CommandResult& r, std::initializer_list<std::string> fragments) {
   // 1 (input error) or 2 (usage error: render checks the scene file itself while parsing options).

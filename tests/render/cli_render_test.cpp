@@ -56,12 +56,12 @@ TEST(CliRender, WritesExrWithMetadataAndPreview) {
 
   // Same seed: same file contents; the overrides change the size.
   auto again = run_facerad("render '" + scene.string() + "' -o '" + (dir / "again.exr").string() +
-                           "' --spp 4 --seed 3 --quiet");
+                           "' --method pathtrace --spp 4 --seed 3 --quiet");
   ASSERT_EQ(again.exit_code, 0) << again.output;
   EXPECT_EQ(again.output, "") << "--quiet prints nothing";
   EXPECT_TRUE(read_image(dir / "again.exr").pixels == image.pixels);
   auto sized = run_facerad("render '" + scene.string() + "' -o '" + (dir / "sized.exr").string() +
-                           "' --spp 1 --width 8 --height 6 --half --threads 1 -q "
+                           "' --method pathtrace --spp 1 --width 8 --height 6 --half --threads 1 -q "
                            "--camera 0,0,5,0,0,0,0,1,0,30");
   ASSERT_EQ(sized.exit_code, 0) << sized.output;
   Image small = read_image(dir / "sized.exr");
@@ -108,6 +108,7 @@ TEST(CliRender, UsageErrorsExitTwo) {
       {"render " + s + " -o out.exr --camera 1,2,3", "--camera"},          // wrong count
       {"render " + s + " -o out.exr --camera 1,2,3,4,5,6,7,8,9,x", "--camera"},
       {"render " + s + " -o out.exr --preview out.exr", "--preview"},
+      {"render " + s + " -o out.exr -q -v", "--verbose"},                  // quiet and verbose
       {"compare onlyone.exr", "reference"},
   };
   for (const Case& c : cases) {
@@ -115,6 +116,21 @@ TEST(CliRender, UsageErrorsExitTwo) {
     EXPECT_EQ(r.exit_code, 2) << c.args << "\n" << r.output;
     EXPECT_NE(r.output.find(c.expect), std::string::npos) << c.args << "\n" << r.output;
   }
+}
+
+// fcr is the default method; --verbose prints each refinement round as it ends (JSON, the
+// records --stats writes), so a long solve shows its progress and where its time goes.
+TEST(CliRender, FcrIsTheDefaultAndVerbosePrintsEachRound) {
+  auto dir = scratch_dir();
+  auto scene = write_lamp_scene(dir);
+  auto r = run_facerad("render '" + scene.string() + "' -o '" + (dir / "v.exr").string() + "' -v");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("facerad render: fcr,"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("{\"round\": 0,"), std::string::npos) << r.output;
+  EXPECT_EQ(metadata_value(read_image_info(dir / "v.exr").metadata, "facerad:method"), "fcr");
+  auto plain = run_facerad("render '" + scene.string() + "' -o '" + (dir / "plain.exr").string() + "'");
+  ASSERT_EQ(plain.exit_code, 0) << plain.output;
+  EXPECT_EQ(plain.output.find("{\"round\""), std::string::npos) << "rounds only with --verbose\n" << plain.output;
 }
 
 TEST(CliRender, RefusesToOverwriteTheInput) {
