@@ -277,15 +277,15 @@ struct SurfaceMeans {
   double fcr = 0, reference = 0, reference_sq = 0;
 };
 
-// Renders `scene_path` at the automatic camera, w × h, with --method fcr (default display: the
+// Renders `scene_path` at the automatic camera (or `inside` when given), w × h, with --method fcr (default display: the
 // gather) and with the path tracer, and returns per-surface means: the pixels whose centre and
 // four points near its corners all see the same side of the same material (so a pixel never
 // mixes surfaces), grouped by material and side, emitters left out (both methods show Le exactly).
 std::vector<SurfaceMeans> compare_fcr_with_path_tracer(const fs::path& scene_path, int w, int h, const std::string& fcr_args,
                                                        int spp, const fs::path& out_dir, double* fcr_seconds,
-                                                       double* path_seconds) {
+                                                       double* path_seconds, const Camera* inside = nullptr) {
   const Scene scene = load_scene(scene_path);
-  Camera camera = scene.camera_or_framing();
+  Camera camera = inside ? *inside : scene.camera_or_framing();
   camera.width = w;
   camera.height = h;
   const std::string common = "render '" + scene_path.string() + "' --quiet --width " + std::to_string(w) +
@@ -430,6 +430,52 @@ TEST(MgfCompare, DISABLED_HospitalFcrMatchesThePathTracerPerSurface) {  // as th
                                                      &fcr_seconds, &path_seconds);
   std::printf("hospital: fcr %.2f s, path tracer %.2f s (wall, whole command)\n", fcr_seconds, path_seconds);
   expect_surfaces_within_5_percent("hospital", surfaces, 30);
+}
+
+// The office (office3/office.mgf: 46k triangles, y up, 130 light patches), as the classroom but
+// from a camera inside the room (the automatic framing sees it from outside: it is no z-up room).
+// Measured on this 2-core machine (load ~5): fcr 4.4 s, path tracer 6.0 s; judged wall_grey
+// +3.3%, ceiling_white +2.0%, rug_weave +2.0% (reference noise 0.6-1.4%); not judged: the small
+// pine and vinyl parts (3-40 px, -10..+4.5%).
+TEST(MgfCompare, OfficeFcrMatchesThePathTracerPerSurface) {
+  REQUIRE_SHARED_MGF();
+  Camera inside;
+  inside.eye = Vec3f(1.8f, 2.6f, 1.8f), inside.look_at = Vec3f(-1.0f, 2.0f, -1.0f), inside.up = Vec3f(0, 1, 0);
+  inside.fov_y_deg = 70.0f;
+  double fcr_seconds = 0, path_seconds = 0;
+  const auto surfaces = compare_fcr_with_path_tracer(shared_mgf() / "office3" / "office.mgf", 48, 48, "--error 1e-3",
+                                                     1024, scratch_dir(), &fcr_seconds, &path_seconds, &inside);
+  std::printf("office: fcr %.2f s, path tracer %.2f s (wall, whole command)\n", fcr_seconds, path_seconds);
+  expect_surfaces_within_5_percent("office", surfaces, 30);
+}
+
+// DISABLED, as the hospital: the corridor's ceiling lights (bovenlicht, two-sided) hang 2 cm under
+// the ceiling (z = 9.98 under 10), and fcr lets part of their up-facing light out of the gap.
+// Measured (load ~5): fcr 2.7 s, path tracer 6.7 s; judged achterwit (walls) +18.0%, vloer
+// (floor) +8.9%; not judged plafond +23% (±32%), rood +1.7% (±1.8%).
+TEST(MgfCompare, DISABLED_CorridorFcrMatchesThePathTracerPerSurface) {
+  REQUIRE_SHARED_MGF();
+  double fcr_seconds = 0, path_seconds = 0;
+  const auto surfaces = compare_fcr_with_path_tracer(shared_mgf() / "corridor.mgf", 48, 48, "--error 1e-3", 1024,
+                                                     scratch_dir(), &fcr_seconds, &path_seconds);
+  std::printf("corridor: fcr %.2f s, path tracer %.2f s (wall, whole command)\n", fcr_seconds, path_seconds);
+  expect_surfaces_within_5_percent("corridor", surfaces, 30);
+}
+
+// DISABLED, as the hospital: cube.mgf's lamp (two-sided) hangs 1 cm under the ceiling (z = 9.99),
+// camera inside (the automatic framing sees the room from outside). Measured (load ~5): fcr 1.2 s,
+// path tracer 3.8 s; judged geel +5.4% (±0.4%); not judged blauw +6.3% (±1.7%), vloer +5.4%
+// (±2.3%), groen -12.6% (±2.0%); only one surface passes the 1.5% noise bar at 1024 spp.
+TEST(MgfCompare, DISABLED_CubeFcrMatchesThePathTracerPerSurface) {
+  REQUIRE_SHARED_MGF();
+  Camera inside;
+  inside.eye = Vec3f(8.5f, 8.5f, 6.0f), inside.look_at = Vec3f(2.0f, 2.0f, 3.0f), inside.up = Vec3f(0, 0, 1);
+  inside.fov_y_deg = 70.0f;
+  double fcr_seconds = 0, path_seconds = 0;
+  const auto surfaces = compare_fcr_with_path_tracer(shared_mgf() / "cube.mgf", 48, 48, "--error 1e-3", 1024,
+                                                     scratch_dir(), &fcr_seconds, &path_seconds, &inside);
+  std::printf("cube: fcr %.2f s, path tracer %.2f s (wall, whole command)\n", fcr_seconds, path_seconds);
+  expect_surfaces_within_5_percent("cube", surfaces, 30);
 }
 
 // ---- emission, end to end ----------------------------------------------------------------
