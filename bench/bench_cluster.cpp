@@ -2,7 +2,9 @@
 // found in ../shared/meshes). Prints the time of each phase, faces per second, peak memory, the
 // contraction counters, the heap comparison (lazy vs indexed) and OBB tightness.
 //   build/bench/bench_cluster [--levels 8] [--geodesic F] [--skip-shared] [--heap-compare]
-//                             [--face-order original|shuffle|spatial]
+//                             [--face-order original|shuffle|spatial] [--queue bucket|heap]
+// --queue picks the lazy contraction's priority queue: the bucketed queue (default) or LazyHeap.
+// --compare-queues R times the contraction alone with each queue, R rounds interleaved, and exits.
 // --face-order renumbers the generated sphere's triangles first (how much the contraction's speed
 // depends on the memory locality of the input's face order; the sphere's own order is its
 // subdivision order, already spatially coherent): a random shuffle, or meshoptimizer's spatial
@@ -115,7 +117,9 @@ void run(const std::string& name, const TriangleMesh& mesh, const ClusterOptions
   size_t memory_after = peak_memory_bytes();
   const double n = double(mesh.triangle_count());
   std::printf("%s: %zu triangles, %zu dual edges, %zu trees, heap %s\n", name.c_str(), mesh.triangle_count(),
-              stats.dual_edges, stats.roots, options.heap == ClusterOptions::Heap::kLazy ? "lazy" : "indexed");
+              stats.dual_edges, stats.roots, options.heap == ClusterOptions::Heap::kIndexed ? "indexed"
+              : options.bucket_queue                        ? "lazy (bucket queue)"
+                                                            : "lazy (8-ary heap)");
   std::printf("  topology %.3f s | init %.3f s, clustering %.3f s, boxes %.3f s = hierarchy %.3f s (%.2f M faces/s)\n",
               topology_seconds, stats.init_seconds, stats.clustering_seconds, stats.boxes_seconds, total,
               n / total * 1e-6);
@@ -182,25 +186,60 @@ void run(const std::string& name, const TriangleMesh& mesh, const ClusterOptions
   }
 }
 
+// The contraction alone (contract_dual_graph) with each lazy queue in turn, `rounds` times
+// interleaved in one process, so both see the same load: min and median CPU-s and wall of the
+// contraction phase, and whether the hierarchies agree bit for bit.
+void compare_queues(const TriangleMesh& mesh, int rounds) {
+  MeshTopology topology = build_topology(mesh);
+  std::vector<double> cpu[2], wall[2];
+  uint64_t hash[2] = {0, 0};
+  for (int r = 0; r < rounds; ++r) {
+    for (int q = 0; q < 2; ++q) {
+      ClusterOptions options;
+      options.bucket_queue = q == 1;
+      ClusterStats stats;
+      ClusterTree tree = contract_dual_graph(mesh, topology, options, &stats);
+      cpu[q].push_back(stats.clustering_cpu_seconds);
+      wall[q].push_back(stats.clustering_seconds);
+      hash[q] = hierarchy_hash(tree);
+    }
+  }
+  auto median = [](std::vector<double> v) {
+    std::sort(v.begin(), v.end());
+    return v[v.size() / 2];
+  };
+  for (int q = 0; q < 2; ++q)
+    std::printf("  contraction, %s: CPU-s min %.3f median %.3f | wall min %.3f median %.3f (%d rounds), hierarchy hash %016llx\n",
+                q ? "bucket queue" : "8-ary heap  ", *std::min_element(cpu[q].begin(), cpu[q].end()), median(cpu[q]),
+                *std::min_element(wall[q].begin(), wall[q].end()), median(wall[q]), rounds, (unsigned long long)hash[q]);
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
-  int levels = 8, geodesic = 0;
+  int levels = 8, geodesic = 0, compare_rounds = 0;
   bool skip_shared = false, heap_compare = false;
-  std::string face_order = "original";
+  std::string face_order = "original", queue = "bucket";
   for (int i = 1; i < argc; ++i) {
     if (!std::strcmp(argv[i], "--levels") && i + 1 < argc) levels = std::atoi(argv[++i]);
     else if (!std::strcmp(argv[i], "--geodesic") && i + 1 < argc) geodesic = std::atoi(argv[++i]);
     else if (!std::strcmp(argv[i], "--skip-shared")) skip_shared = true;
     else if (!std::strcmp(argv[i], "--heap-compare")) heap_compare = true;
     else if (!std::strcmp(argv[i], "--face-order") && i + 1 < argc) face_order = argv[++i];
+    else if (!std::strcmp(argv[i], "--queue") && i + 1 < argc) queue = argv[++i];
+    else if (!std::strcmp(argv[i], "--compare-queues") && i + 1 < argc) compare_rounds = std::atoi(argv[++i]);
   }
   Timer gen;
   TriangleMesh sphere = test::make_sphere(levels, 0.15f);
   reorder_faces(sphere, face_order);
   std::printf("generated sphere (levels %d) in %.2f s, peak RSS so far %.0f MB\n", levels, gen.seconds(),
               peak_memory_bytes() / 1e6);
+  if (compare_rounds > 0) {
+    compare_queues(sphere, compare_rounds);
+    return 0;
+  }
   ClusterOptions options;
+  options.bucket_queue = queue != "heap";
   run("displaced sphere (face order " + face_order + ")", sphere, options, true);
   if (geodesic > 0) {
     SphereShape shape;

@@ -35,23 +35,27 @@ inline uint64_t heap_key(float cost, uint32_t edge) { return (uint64_t(cost_orde
 inline uint32_t key_edge(uint64_t key) { return uint32_t(key); }
 inline float key_cost(uint64_t key) { return cost_from_order_bits(uint32_t(key >> 32)); }
 
-class LazyHeap {
+// An 8-ary min-heap of packed keys: the eight children of a node fill exactly one 64-byte cache
+// line, so a sift touches one line per level (log8 n levels). The heap part of LazyHeap and the
+// window of BucketQueue.
+class OctaryHeap {
  public:
-  // Bulk load: the initial keys are sorted once (in parallel) and consumed in order, so the first
-  // pass over the ~1.5 n initial entries is a sequential read instead of heap pops; only keys
-  // pushed later enter the 8-ary heap, which therefore stays a fraction of the size.
-  void assign(std::vector<uint64_t>&& keys) {
-    run_ = std::move(keys);
-    tbb::parallel_sort(run_.begin(), run_.end());
-    cursor_ = 0;
-    heap_ = Storage();
-    heap_.reserve(kPad + run_.size() / 2 + 64);
-    advise_huge_pages(heap_.data(), heap_.capacity() * sizeof(uint64_t));
-    heap_.assign(kPad, 0);
+  static constexpr uint64_t kNoKey = ~uint64_t(0);  // above every heap_key (NaN costs never enter)
+  OctaryHeap() { heap_.assign(kPad, 0); }
+  // Pages for `entries` reserved (and advised huge) before the first push.
+  void reserve(size_t entries) {
+    Storage fresh;
+    fresh.reserve(kPad + entries);
+    advise_huge_pages(fresh.data(), fresh.capacity() * sizeof(uint64_t));
+    fresh.assign(heap_.begin(), heap_.end());
+    heap_.swap(fresh);
   }
+  size_t size() const { return heap_.size() - kPad; }
+  bool empty() const { return size() == 0; }
+  uint64_t top() const { return at(0); }
   void push(uint64_t key) {
     heap_.push_back(key);
-    size_t pos = heap_size() - 1;
+    size_t pos = size() - 1;
     while (pos > 0) {
       size_t parent = (pos - 1) / kArity;
       uint64_t up = at(parent);
@@ -61,63 +65,41 @@ class LazyHeap {
     }
     at(pos) = key;
   }
-  bool empty() const { return size() == 0; }
-  size_t size() const { return heap_size() + (run_.size() - cursor_); }
-  uint64_t top() const { return from_run() ? run_[cursor_] : at(0); }
-  // The key top() would return after pop() (kNoKey when none would be left), without popping:
-  // the least of the run's next entry and the heap's top, or of the run's entry and the root's
-  // eight children (one cache line). Lets the contraction see that a re-evaluated top is still
-  // the least key, so it needs no re-queue.
-  static constexpr uint64_t kNoKey = ~uint64_t(0);  // above every heap_key (NaN costs never enter)
+  // Appends keys that are each >= every key already held, in increasing order: a sorted run
+  // after the held ones keeps the heap property (parents have smaller indices).
+  template <class It>
+  void append_sorted(It begin, It end) { heap_.insert(heap_.end(), begin, end); }
+  // The least key after top() (the root's eight children, one cache line), kNoKey if none.
   uint64_t second() const {
-    uint64_t run_next = kNoKey, heap_next = kNoKey;
-    if (from_run()) {
-      if (cursor_ + 1 < run_.size()) run_next = run_[cursor_ + 1];
-      if (heap_size() > 0) heap_next = at(0);
-    } else {
-      if (cursor_ < run_.size()) run_next = run_[cursor_];
-      const size_t end = std::min(kArity + 1, heap_size());
-      for (size_t c = 1; c < end; ++c) heap_next = std::min(heap_next, at(c));
-    }
-    return std::min(run_next, heap_next);
+    uint64_t next = kNoKey;
+    const size_t end = std::min(kArity + 1, size());
+    for (size_t c = 1; c < end; ++c) next = std::min(next, at(c));
+    return next;
   }
-  uint64_t pop() {
-    if (from_run()) {
-      const uint64_t key = run_[cursor_++];
-      if ((cursor_ & (kReleaseEntries - 1)) == 0) release_consumed_run();
-      return key;
-    }
-    uint64_t top = at(0);
+  void pop() {
     uint64_t last = heap_.back();
     heap_.pop_back();
-    if (heap_size() > 0) sift_down(0, last);
-    return top;
+    if (size() > 0) sift_down(0, last);
   }
-  // pop() then push(key), in one sift when the top was in the heap.
-  void replace_top(uint64_t key) {
-    if (from_run()) {
-      if ((++cursor_ & (kReleaseEntries - 1)) == 0) release_consumed_run();
-      push(key);
-    } else {
-      sift_down(0, key);
-    }
+  // pop() then push(key) in one sift.
+  void replace_top(uint64_t key) { sift_down(0, key); }
+  // Keeps the keys for which keep(key) holds, handing the others to drop(key), and restores the
+  // heap in O(size).
+  template <class Keep, class Drop>
+  void filter(Keep keep, Drop drop) {
+    auto end = std::partition(heap_.begin() + kPad, heap_.end(), keep);
+    std::for_each(end, heap_.end(), drop);
+    heap_.erase(end, heap_.end());
+    for (size_t i = size() / kArity + 1; i-- > 0;)
+      if (i < size()) sift_down(i, at(i));
   }
-  // Keeps the keys for which is_live(key) holds.
-  // The run's live keys go to a fresh, smaller buffer (the old one, partly released, is freed).
   template <class IsLive>
   void compact(IsLive is_live) {
-    std::vector<uint64_t> live_run;
-    live_run.reserve(size_t(std::count_if(run_.begin() + cursor_, run_.end(), is_live)));
-    std::copy_if(run_.begin() + cursor_, run_.end(), std::back_inserter(live_run), is_live);
-    run_.swap(live_run);
-    std::vector<uint64_t>().swap(live_run);
-    cursor_ = 0;
-    heap_.erase(std::remove_if(heap_.begin() + kPad, heap_.end(), [&](uint64_t k) { return !is_live(k); }),
-                heap_.end());
-    for (size_t i = heap_size() / kArity + 1; i-- > 0;)
-      if (i < heap_size()) sift_down(i, at(i));
+    filter(is_live, [](uint64_t) {});
   }
-  size_t heap_size() const { return heap_.size() - kPad; }
+  // The keys held, in heap order.
+  const uint64_t* begin() const { return heap_.data() + kPad; }
+  const uint64_t* end() const { return heap_.data() + heap_.size(); }
 
  private:
   static constexpr size_t kArity = 8;
@@ -125,21 +107,10 @@ class LazyHeap {
   // 8(i+1), a multiple of 8 entries = 64 bytes, i.e. on a cache line boundary.
   static constexpr size_t kPad = 7;
   using Storage = std::vector<uint64_t, AlignedAllocator<uint64_t, 64>>;
-
-  // The consumed front of the run is never read again: its pages go back to the kernel every
-  // 2 MiB (the run is ~12 bytes per face; by the end of the contraction all of it is consumed).
-  static constexpr size_t kReleaseEntries = (size_t(2) << 20) / sizeof(uint64_t);
-  void release_consumed_run() {
-    constexpr uintptr_t kPage = uintptr_t(2) << 20;
-    const uintptr_t begin = (reinterpret_cast<uintptr_t>(run_.data()) + kPage - 1) & ~(kPage - 1);
-    const uintptr_t end = reinterpret_cast<uintptr_t>(run_.data() + cursor_) & ~(kPage - 1);
-    if (end > begin) madvise(reinterpret_cast<void*>(begin), end - begin, MADV_DONTNEED);
-  }
-  bool from_run() const { return cursor_ < run_.size() && (heap_size() == 0 || run_[cursor_] < at(0)); }
   uint64_t& at(size_t i) { return heap_[i + kPad]; }
   const uint64_t& at(size_t i) const { return heap_[i + kPad]; }
   void sift_down(size_t pos, uint64_t item) {
-    const size_t n = heap_size();
+    const size_t n = size();
     for (;;) {
       size_t first = kArity * pos + 1;
       if (first >= n) break;
@@ -159,10 +130,100 @@ class LazyHeap {
     }
     at(pos) = item;
   }
-
-  std::vector<uint64_t> run_;  // sorted initial keys, consumed from cursor_
-  size_t cursor_ = 0;
   Storage heap_;
+};
+
+// The sorted initial keys, consumed in order: the first pass over the ~1.5 n initial entries is a
+// sequential read instead of heap pops. The consumed front is never read again: its pages go back
+// to the kernel every 2 MiB (the run is ~12 bytes per face; by the end of the contraction all of
+// it is consumed).
+class SortedRun {
+ public:
+  void assign(std::vector<uint64_t>&& keys) {
+    run_ = std::move(keys);
+    tbb::parallel_sort(run_.begin(), run_.end());
+    cursor_ = 0;
+  }
+  size_t size() const { return run_.size() - cursor_; }
+  bool empty() const { return cursor_ == run_.size(); }
+  uint64_t front() const { return run_[cursor_]; }
+  uint64_t after_front() const { return cursor_ + 1 < run_.size() ? run_[cursor_ + 1] : OctaryHeap::kNoKey; }
+  void pop() {
+    if ((++cursor_ & (kReleaseEntries - 1)) == 0) release_consumed();
+  }
+  // Keeps the keys for which is_live(key) holds, in a fresh, smaller buffer (the old one, partly
+  // released, is freed).
+  template <class IsLive>
+  void compact(IsLive is_live) {
+    std::vector<uint64_t> live_run;
+    live_run.reserve(size_t(std::count_if(run_.begin() + cursor_, run_.end(), is_live)));
+    std::copy_if(run_.begin() + cursor_, run_.end(), std::back_inserter(live_run), is_live);
+    run_.swap(live_run);
+    cursor_ = 0;
+  }
+
+ private:
+  static constexpr size_t kReleaseEntries = (size_t(2) << 20) / sizeof(uint64_t);
+  void release_consumed() {
+    constexpr uintptr_t kPage = uintptr_t(2) << 20;
+    const uintptr_t begin = (reinterpret_cast<uintptr_t>(run_.data()) + kPage - 1) & ~(kPage - 1);
+    const uintptr_t end = reinterpret_cast<uintptr_t>(run_.data() + cursor_) & ~(kPage - 1);
+    if (end > begin) madvise(reinterpret_cast<void*>(begin), end - begin, MADV_DONTNEED);
+  }
+  std::vector<uint64_t> run_;
+  size_t cursor_ = 0;
+};
+
+class LazyHeap {
+ public:
+  static constexpr uint64_t kNoKey = OctaryHeap::kNoKey;
+  // Bulk load: the initial keys become the sorted run; only keys pushed later enter the 8-ary
+  // heap, which therefore stays a fraction of the size.
+  void assign(std::vector<uint64_t>&& keys) {
+    const size_t count = keys.size();
+    run_.assign(std::move(keys));
+    heap_ = OctaryHeap();
+    heap_.reserve(count / 2 + 64);
+  }
+  void push(uint64_t key) { heap_.push(key); }
+  bool empty() const { return size() == 0; }
+  size_t size() const { return heap_.size() + run_.size(); }
+  uint64_t top() const { return from_run() ? run_.front() : heap_.top(); }
+  // The key top() would return after pop() (kNoKey when none would be left), without popping:
+  // the least of the run's next entry and the heap's top, or of the run's entry and the root's
+  // eight children (one cache line). Lets the contraction see that a re-evaluated top is still
+  // the least key, so it needs no re-queue.
+  uint64_t second() const {
+    if (from_run()) return std::min(run_.after_front(), heap_.empty() ? kNoKey : heap_.top());
+    return std::min(run_.empty() ? kNoKey : run_.front(), heap_.second());
+  }
+  uint64_t pop() {
+    const uint64_t key = top();
+    if (from_run()) run_.pop();
+    else heap_.pop();
+    return key;
+  }
+  // pop() then push(key), in one sift when the top was in the heap.
+  void replace_top(uint64_t key) {
+    if (from_run()) {
+      run_.pop();
+      heap_.push(key);
+    } else {
+      heap_.replace_top(key);
+    }
+  }
+  // Keeps the keys for which is_live(key) holds.
+  template <class IsLive>
+  void compact(IsLive is_live) {
+    run_.compact(is_live);
+    heap_.compact(is_live);
+  }
+  size_t heap_size() const { return heap_.size(); }
+
+ private:
+  bool from_run() const { return !run_.empty() && (heap_.empty() || run_.front() < heap_.top()); }
+  SortedRun run_;
+  OctaryHeap heap_;
 };
 
 class IndexedHeap {

@@ -25,6 +25,9 @@ struct ClusterOptions {
   //   neighbour's re-evaluation is deferred under a cheap bound until it surfaces (cluster_cost.h,
   //   face_clustering.cpp); kIndexed: decrease/increase-key, every cost evaluated at once.
   enum class Heap { kLazy, kIndexed } heap = Heap::kLazy;
+  // kLazy's queue: the bucketed queue (bucket_queue.h) or the run + 8-ary heap (LazyHeap,
+  // cluster_heap.h). Same keys, same pop order, same hierarchy; kept switchable to measure.
+  bool bucket_queue = true;
 };
 
 // What happened while building a ClusterTree (for `facerad cluster` and the benchmark).

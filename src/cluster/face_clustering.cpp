@@ -3,6 +3,7 @@
 #include <tbb/parallel_for.h>
 
 #include "cluster/cluster_cost.h"
+#include "cluster/bucket_queue.h"
 #include "cluster/cluster_heap.h"
 #include "cluster/dual_graph.h"
 #include "cluster/huge_pages.h"
@@ -467,31 +468,31 @@ ClusterTree contract_dual_graph(const TriangleMesh& mesh, const MeshTopology& to
     // evaluated cost, so it is always the least (cost, edge) over live edges: the same greedy
     // order as pushing every change, with far fewer pushes and pops (a merge mostly raises its
     // neighbours' costs).
-    LazyHeap heap;
-    {
-      std::vector<uint64_t> keys(m);
-      tbb::parallel_for(size_t(0), m, [&](size_t e) { keys[e] = heap_key(st.edges[e].cost, uint32_t(e)); });
-      heap.assign(std::move(keys));
-    }
-    stats.heap_pushes += m;
-    stats.heap_peak_entries = 0;  // lazy: entries pushed beyond the sorted initial run
-    stats.init_seconds = timer.seconds();
-    stats.init_cpu_seconds = process_cpu_seconds() - cpu_start;
-    stats.heap_build_cpu_seconds = stats.init_cpu_seconds - stats.dual_graph_cpu_seconds - stats.slots_cpu_seconds -
-                                   stats.initial_costs_cpu_seconds;
-    cpu_start = process_cpu_seconds();
-    timer.reset();
-    size_t live = m;
-    // Deferring needs a lower bound, which needs Edir's weight to be non-negative.
-    const bool defer = options.dir_bias >= 0.0;
-    auto on_new_cost = [&](uint32_t g, LiveEdge& ge, float key, bool exact) {
-      ge.cost = key;  // the cost, or (deferred) its bound
-      ge.cost_deferred = !exact;
-      if (key < ge.queued) {
-        ge.queued = key;
-        heap.push(heap_key(key, g));
-        ++stats.heap_pushes;
+    auto contract_lazily = [&](auto& heap) {
+      {
+        std::vector<uint64_t> keys(m);
+        tbb::parallel_for(size_t(0), m, [&](size_t e) { keys[e] = heap_key(st.edges[e].cost, uint32_t(e)); });
+        heap.assign(std::move(keys));
       }
+      stats.heap_pushes += m;
+      stats.heap_peak_entries = 0;  // lazy: entries pushed beyond the sorted initial run
+      stats.init_seconds = timer.seconds();
+      stats.init_cpu_seconds = process_cpu_seconds() - cpu_start;
+      stats.heap_build_cpu_seconds = stats.init_cpu_seconds - stats.dual_graph_cpu_seconds - stats.slots_cpu_seconds -
+                                     stats.initial_costs_cpu_seconds;
+      cpu_start = process_cpu_seconds();
+      timer.reset();
+      size_t live = m;
+      // Deferring needs a lower bound, which needs Edir's weight to be non-negative.
+      const bool defer = options.dir_bias >= 0.0;
+      auto on_new_cost = [&](uint32_t g, LiveEdge& ge, float key, bool exact) {
+        ge.cost = key;  // the cost, or (deferred) its bound
+        ge.cost_deferred = !exact;
+        if (key < ge.queued) {
+          ge.queued = key;
+          heap.push(heap_key(key, g));
+          ++stats.heap_pushes;
+        }
     };
     auto on_kill = [&](uint32_t) { --live; };
     while (!heap.empty()) {
@@ -549,6 +550,14 @@ ClusterTree contract_dual_graph(const TriangleMesh& mesh, const MeshTopology& to
           const LiveEdge& x = st.edges[key_edge(k)];
           return alive(x.cost) && x.queued == key_cost(k);
         });
+    }
+    };
+    if (options.bucket_queue) {
+      BucketQueue queue;
+      contract_lazily(queue);
+    } else {
+      LazyHeap heap;
+      contract_lazily(heap);
     }
   } else {
     IndexedHeap heap;

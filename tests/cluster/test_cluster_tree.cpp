@@ -184,6 +184,12 @@ TEST(ClusterTree, LazyAndIndexedHeapsBuildTheSameHierarchy) {
   // trees would differ.
   EXPECT_GT(lazy_stats.cost_bounds, 0u);
   EXPECT_LT(lazy_stats.cost_evaluations, indexed_stats.cost_evaluations);
+  // The lazy discipline on LazyHeap instead of the (default) bucket queue: the same pop order.
+  ClusterOptions on_heap;
+  on_heap.bucket_queue = false;
+  ClusterTree c = cluster(sphere, on_heap);
+  EXPECT_EQ(a.children, c.children);
+  EXPECT_EQ(a.cost, c.cost);
 }
 
 TEST(ClusterTree, DeferredCostsKeepTheGreedyOrderForEveryCostVariant) {
