@@ -493,64 +493,64 @@ ClusterTree contract_dual_graph(const TriangleMesh& mesh, const MeshTopology& to
           heap.push(heap_key(key, g));
           ++stats.heap_pushes;
         }
-    };
-    auto on_kill = [&](uint32_t) { --live; };
-    while (!heap.empty()) {
-      const uint64_t top = heap.top();
-      const uint32_t e = key_edge(top);
-      LiveEdge& le = st.edges[e];
-      const float key = key_cost(top);
-      if (!alive(le.cost) || key != le.queued) {  // dead, or superseded by a lower push
+      };
+      auto on_kill = [&](uint32_t) { --live; };
+      while (!heap.empty()) {
+        const uint64_t top = heap.top();
+        const uint32_t e = key_edge(top);
+        LiveEdge& le = st.edges[e];
+        const float key = key_cost(top);
+        if (!alive(le.cost) || key != le.queued) {  // dead, or superseded by a lower push
+          heap.pop();
+          ++stats.stale_pops;
+          if (!heap.empty()) prefetch(&st.edges[key_edge(heap.top())]);
+          continue;
+        }
+        // Every other live edge's key is >= heap.second() and <= its cost: an edge whose (key, id)
+        // is below second() is the least without going back into the heap.
+        if (le.cost_deferred && key < le.cost && heap_key(le.cost, e) > heap.second()) {
+          // An entry older than the edge's bound surfaced (a merge raised the bound above it and
+          // pushed nothing): queue the bound, and evaluate only when the bound itself surfaces.
+          // The bound is within ~1e-9 relative of the cost (the shape term is exact; Efit's Weyl
+          // slack and Edir are tiny beside it), the old entry often 10% or more below: evaluating
+          // here was mostly wasted, as a neighbour's merge would defer the edge again before its
+          // cost came up. The key stays a lower bound, so the greedy order is unchanged.
+          le.queued = le.cost;
+          heap.replace_top(heap_key(le.cost, e));
+          ++stats.heap_pushes;
+          ++stats.bound_requeues;
+          prefetch(&st.edges[key_edge(heap.top())]);
+          continue;
+        }
+        if (le.cost_deferred) {  // the bound surfaced (or is below every other key): the real cost
+          le.cost = edge_cost_now(st, le, inverse_model_area, options);
+          le.cost_deferred = 0;
+          ++stats.cost_evaluations;
+          // The bound and the cost are summed in different orders and rounded to float: the bound
+          // may exceed the cost by an ulp (seen under the Debug sanitizer build: relative 1.1e-7).
+          assert(key <= le.cost + 4.0f * std::numeric_limits<float>::epsilon() * std::abs(le.cost));
+        }
+        if (key != le.cost && heap_key(le.cost, e) > heap.second()) {
+          // A lower bound, and the cost now is above another key: queue it at its cost.
+          le.queued = le.cost;
+          heap.replace_top(heap_key(le.cost, e));
+          ++stats.heap_pushes;
+          prefetch(&st.edges[key_edge(heap.top())]);
+          continue;
+        }
         heap.pop();
-        ++stats.stale_pops;
+        // The next candidate's edge record is a likely cache miss: start loading it now, it is
+        // needed right after this contraction.
         if (!heap.empty()) prefetch(&st.edges[key_edge(heap.top())]);
-        continue;
+        --live;
+        run_contraction(formed, n, st, options, frame, inverse_model_area, stats, e, le.cost, defer, on_new_cost, on_kill);
+        stats.heap_peak_entries = std::max(stats.heap_peak_entries, heap.heap_size());
+        if (heap.size() > 2 * live + 4096)
+          heap.compact([&](uint64_t k) {
+            const LiveEdge& x = st.edges[key_edge(k)];
+            return alive(x.cost) && x.queued == key_cost(k);
+          });
       }
-      // Every other live edge's key is >= heap.second() and <= its cost: an edge whose (key, id)
-      // is below second() is the least without going back into the heap.
-      if (le.cost_deferred && key < le.cost && heap_key(le.cost, e) > heap.second()) {
-        // An entry older than the edge's bound surfaced (a merge raised the bound above it and
-        // pushed nothing): queue the bound, and evaluate only when the bound itself surfaces.
-        // The bound is within ~1e-9 relative of the cost (the shape term is exact; Efit's Weyl
-        // slack and Edir are tiny beside it), the old entry often 10% or more below: evaluating
-        // here was mostly wasted, as a neighbour's merge would defer the edge again before its
-        // cost came up. The key stays a lower bound, so the greedy order is unchanged.
-        le.queued = le.cost;
-        heap.replace_top(heap_key(le.cost, e));
-        ++stats.heap_pushes;
-        ++stats.bound_requeues;
-        prefetch(&st.edges[key_edge(heap.top())]);
-        continue;
-      }
-      if (le.cost_deferred) {  // the bound surfaced (or is below every other key): the real cost
-        le.cost = edge_cost_now(st, le, inverse_model_area, options);
-        le.cost_deferred = 0;
-        ++stats.cost_evaluations;
-        // The bound and the cost are summed in different orders and rounded to float: the bound
-        // may exceed the cost by an ulp (seen under the Debug sanitizer build: relative 1.1e-7).
-        assert(key <= le.cost + 4.0f * std::numeric_limits<float>::epsilon() * std::abs(le.cost));
-      }
-      if (key != le.cost && heap_key(le.cost, e) > heap.second()) {
-        // A lower bound, and the cost now is above another key: queue it at its cost.
-        le.queued = le.cost;
-        heap.replace_top(heap_key(le.cost, e));
-        ++stats.heap_pushes;
-        prefetch(&st.edges[key_edge(heap.top())]);
-        continue;
-      }
-      heap.pop();
-      // The next candidate's edge record is a likely cache miss: start loading it now, it is
-      // needed right after this contraction.
-      if (!heap.empty()) prefetch(&st.edges[key_edge(heap.top())]);
-      --live;
-      run_contraction(formed, n, st, options, frame, inverse_model_area, stats, e, le.cost, defer, on_new_cost, on_kill);
-      stats.heap_peak_entries = std::max(stats.heap_peak_entries, heap.heap_size());
-      if (heap.size() > 2 * live + 4096)
-        heap.compact([&](uint64_t k) {
-          const LiveEdge& x = st.edges[key_edge(k)];
-          return alive(x.cost) && x.queued == key_cost(k);
-        });
-    }
     };
     if (options.bucket_queue) {
       BucketQueue queue;
