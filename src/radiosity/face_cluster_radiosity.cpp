@@ -32,6 +32,37 @@ struct Candidate {
   uint32_t prior;  // index of the accepted link this candidate re-evaluates, or kInvalidIndex
 };
 
+// sin α of a normal cone of half-angle α ≤ 90°, infinite beyond: a vector x faces every normal
+// of the cone (n·x ≥ 0) iff axis·x ≥ |x| sin α, and none of them iff axis·x ≤ −|x| sin α.
+float cone_sin_half_angle(const NormalCone& cone) {
+  return cone.cos_half_angle > 0.0f ? std::sqrt(std::max(0.0f, 1.0f - cone.cos_half_angle * cone.cos_half_angle))
+                                    : std::numeric_limits<float>::infinity();
+}
+
+// What the cancelled part of a vector irradiance sum is worth on average over an element's faces.
+// A face of normal n gets max(0, n·x) from a link of irradiance vector x; its mean over the faces
+// is μ(x) = (N̄·x + E|n·x|)/2 (N̄ = Σ ρA n / Σ ρA, the ρA-weighted mean normal: reflected power is
+// what the remainder feeds). Links x_i summed into x = Σ x_i give μ(x) instead of Σ μ(x_i); the
+// linear parts cancel, so the mean that the sum loses is (Σ E|n·x_i| − E|n·x|)/2. E|n·x| is taken
+// as κ·sqrt(xᵀ M̄ x) (M̄ = Σ ρA n nᵀ / Σ ρA): κ = √3/2 makes it exact for the isotropic normals of
+// a sphere (where it is the former |x|/4: uniform field, opposite lamps), and within −2..+4% for the
+// sign-changing projections of a curved patch lit at grazing incidence (normals filling a disc or
+// a ring around x's perpendicular: κ 0.85 / 0.90), −13% for two-valued ones (a box edge). The
+// former |x|/4 assumed a sphere of normals for every element: for a patch whose normals span a
+// cone of 30°, lit at right angles to its axis, it gave 2.3 times the true mean (0.25 vs 0.108),
+// this gives 1.07 times.
+struct CancellationMetric {
+  SymMat3 m;  // κ²/4 · M̄, so that share(x) = κ/2 · sqrt(xᵀ M̄ x)
+  static CancellationMetric of(const ElementMoments& moments, int channel) {
+    constexpr float kKappaSquaredOver4 = 0.75f / 4.0f;  // κ = √3/2
+    const float weight = moments.reflectance_area[channel];
+    CancellationMetric c;
+    if (weight > 0) c.m = moments.reflectance_moment[channel].scaled(kKappaSquaredOver4 / weight);
+    return c;
+  }
+  float share(const Vec3f& x) const { return std::sqrt(std::max(0.0f, x.dot(m * x))); }
+};
+
 enum class Action : uint8_t { kAccept, kDrop, kSplitSource, kSplitReceiver, kSplitSelf };
 
 struct Decision {
@@ -58,11 +89,11 @@ class FcrSolver {
     const size_t old = gathered_.size();
     gathered_.resize(n, zero_channel_vectors());
     total_.resize(n, zero_channel_vectors());
+    front_gathered_.resize(n, zero_channel_vectors());
+    front_total_.resize(n, zero_channel_vectors());
     power_.resize(n, zero_channel_vectors());
     scalar_power_.resize(n, Rgb::Zero());
     remainder_.resize(n, Rgb::Zero());
-    arriving_.resize(n, 0.0f);
-    arriving_total_.resize(n, 0.0f);
     ambient_.resize(n, Rgb::Zero());
     ambient_total_.resize(n, Rgb::Zero());
     estimate_.resize(n, 0.0f);
@@ -72,7 +103,7 @@ class FcrSolver {
       // radiosity estimate for it is the parent's.
       if (p != kInvalidIndex && p < old) {
         total_[e] = total_[p];
-        arriving_total_[e] = arriving_total_[p];
+        front_total_[e] = front_total_[p];
         ambient_total_[e] = ambient_total_[p];
         estimate_[e] = frontier_estimate(uint32_t(e), total_[e], ambient_total_[e]);
       }
@@ -99,17 +130,19 @@ class FcrSolver {
     return (luminance(m.emitted_power_w) + reflected) / m.area_m2;
   }
 
-  // Reflected power the receiver's vector sum may lose (W, luminance). Ẽ adds the links' vectors
-  // before any face clamps max(0, n·Ẽ): light arriving from opposite sides cancels, and a face
-  // that sees only one of the sides gets too little (a box lit from behind and from the front
-  // shows a black front). The cancelled irradiance is Σ|Ẽ_link| − |Σ Ẽ_link|; about half of the
-  // faces (those facing the cancelled part) miss it, hence the factor 1/2. Planar elements never
-  // lose: their links are zero unless they face the receiver's front, so n·Ẽ sums exactly.
+  // Reflected power the receiver's vector sum may misplace (W, luminance). Ẽ adds the links'
+  // vectors before any face clamps max(0, n·Ẽ): light arriving from opposite sides cancels, and
+  // the isotropic remainder R (ambient_) gives it back in the mean over the element's faces, but
+  // to every face alike: a face that sees only one of the sides gets R where it should get up to
+  // about 2R or nothing (a box lit from behind and from the front). The reflected power so placed
+  // is Σ_f ρ_f A_f R; about half of it belongs elsewhere, and as much again is missing where it
+  // belongs, hence ρA·R. Planar elements never cancel: their links are zero unless they face the
+  // receiver's front, so n·Ẽ sums exactly.
   float cancellation_loss(uint32_t e) const {
     if (is_planar(h_.kind[e])) return 0.0f;
-    float magnitude = 0;
-    for (int c = 0; c < 3; ++c) magnitude += kLuminance[c] * total_[e][c].norm();
-    return 0.5f * reflectance_of(e) * h_.moments[e].area_m2 * std::max(0.0f, arriving_total_[e] - magnitude);
+    float loss = 0;
+    for (int c = 0; c < 3; ++c) loss += kLuminance[c] * h_.moments[e].reflectance_area[c] * ambient_total_[e][c];
+    return loss;
   }
 
   // Σ ρ_f A_f max(0, n_f·Ẽ) of a cluster at the frontier, from its moments only: with
@@ -254,7 +287,55 @@ class FcrSolver {
   std::vector<Decision> decisions_;
   std::vector<Link> accepted_;
   std::vector<uint32_t> receiver_starts_;  // CSR over links_ grouped by receiver
+  // Per receiver group of links_: the factor its gathered Ẽ is scaled by, 1 unless a planar
+  // receiver's links cover more than its hemisphere (set_coverage_scales).
+  std::vector<float> coverage_scale_;
+
+  // The form factor a planar receiver r (normal n) has to the source of `link`: the irradiance
+  // n·Ẽ the link adds per unit radiosity of its source (B = 1 on every face of the source). For a
+  // polygon link that is n·(V·Φ̄); for a point link from a cluster of vector area N and area A,
+  // the intensity max(0, N·d̂) + (A − |N|)/4 (vector_transfer.h: cluster_intensity_pi with
+  // P⃗ = N, S = A) times gain·(n·(−d̂)); an isotropic cluster radiates A/4.
+  float planar_form_factor(const Link& link, const Vec3f& n) const {
+    if (link.kind == LinkKind::kPolygon) return std::max(0.0f, n.dot(link.vector));
+    const ElementMoments& m = h_.moments[link.source];
+    const float intensity =
+        isotropic_ ? 0.25f * m.area_m2 : cluster_intensity_pi(m.vector_area, link.vector, source_remainder(m.area_m2, m.vector_area));
+    return std::max(0.0f, link.gain * intensity * n.dot(-link.vector));
+  }
+
+  // The form factors from a point of a planar face to all that surrounds it sum to at most 1 (the
+  // projected hemisphere, π, over π): whatever the occlusion, light arriving at a face covers its
+  // hemisphere at most once. A receiver whose own links add up to F > 1 has sources that overlap
+  // in its view where the visibility rays cannot say which is in front: coincident surfaces (the
+  // MGF hospital includes every piece of furniture twice, once from structure.mgf and once from
+  // hosp.mgf: 77k of its 155k triangles are exact copies), or interpenetrating ones. Both copies
+  // then light the receiver fully (V = 1: a ray leaving one copy starts on the other and never
+  // meets it), so each face of a thin slab of reflectance ρ between copies gets 2ρF of its
+  // neighbour's radiosity: a gain of 2 · 0.85 · 0.97 = 1.65 per Jacobi sweep at the hospital's
+  // 1 cm thick tabletop (the divergence that reverted 9711b1b), where the path tracer, whose ray
+  // hits one copy, sees F. Scaling such a receiver's links by 1/F gives each overlapping source its
+  // share of the hemisphere (exact in the mean for coincident copies of one material) and bounds
+  // the receiver's gain by ρ < 1, so no face can amplify the light it gets. Receivers with F ≤ 1
+  // are untouched (every non-overlapping scene: the exact polygon form factors of a closed
+  // enclosure sum to 1). Only a face's own links are summed: those of its ancestors are pushed as
+  // vector sums and their per-face share is not known here.
+  void set_coverage_scales() {
+    const size_t groups = receiver_starts_.size() - 1;
+    coverage_scale_.assign(groups, 1.0f);
+    tbb::parallel_for(size_t(0), groups, [&](size_t g) {
+      const uint32_t r = links_[receiver_starts_[g]].receiver;
+      if (!is_planar(h_.kind[r])) return;
+      const Vec3f& n = h_.face_normal[h_.node[r]];
+      double coverage = 0;
+      for (uint32_t i = receiver_starts_[g]; i < receiver_starts_[g + 1]; ++i) coverage += planar_form_factor(links_[i], n);
+      if (coverage > 1.0) coverage_scale_[g] = float(1.0 / coverage);
+    });
+  }
   std::vector<ChannelVectors> gathered_, total_, power_;
+  // The front part of gathered_ / total_: links that face every face of the element they arrive
+  // at (see solve()); total_ − front_total_ is the part that may cancel.
+  std::vector<ChannelVectors> front_gathered_, front_total_;
   // S = Σ B_f A_f per element (W): what an isotropic cluster radiates, and what the vector
   // transfer's source-side remainder (S − |P⃗|)/4 is taken from.
   std::vector<Rgb> scalar_power_;
@@ -266,18 +347,14 @@ class FcrSolver {
     if (isotropic_ || is_planar(h_.kind[e])) return;
     for (int ch = 0; ch < 3; ++ch) remainder_[e][ch] = source_remainder(scalar_power_[e][ch], power_[e][ch]);
   }
-  // Non-planar receivers: Σ over the links arriving at the element of |Ẽ_link| (luminance), and
-  // that pushed down the hierarchy like Ẽ. Against |Ẽ| it measures the irradiance the vector sum
-  // cancels (cancellation_loss).
-  std::vector<float> arriving_, arriving_total_;
-  // The cancelled irradiance's isotropic remainder (W/m², per channel): at a non-planar receiver
-  // (Σ_links |Ẽ_link| − |Σ_links Ẽ_link|)/4 (links that face every face of the receiver counted
-  // as one vector sum: they cannot cancel, see solve()), pushed down like Ẽ and added to every face's
-  // max(0, n·Ẽ). Why /4: a face of normal n gets max(0, n·v) from a link of vector v, whose mean
-  // over the directions n of a sphere is |v|/4; the vector sum gives |Σv|/4 instead. The remainder
-  // restores exactly the missing mean for a sphere (a uniform field: Ẽ = 0, every face π·L; two
-  // opposite lamps: Ẽ = 0, mean E/2) and is 0 for links that all come from one direction. What
-  // it cannot restore (which face gets the light) is the cancellation split's job.
+  // The cancelled irradiance's isotropic remainder (W/m², per channel), added to every face's
+  // clamped irradiance: at a non-planar receiver Σ share(Ẽ_link) − share(Σ Ẽ_link) over the links
+  // that do not face all its faces (CancellationMetric: the mean over its faces of what the sum
+  // cancels; the links that face every face sum exactly and are kept apart, front_gathered_),
+  // and on the push share(G_p) + share(G_c) − share(G_p + G_c) where the parent's and the child's
+  // non-front parts meet. It restores the mean exactly for a sphere (a uniform field: Ẽ = 0, every
+  // face π·L; two opposite lamps: Ẽ = 0, mean E/2) and is 0 for links that all come from one
+  // direction. What it cannot restore (which face gets the light) is the cancellation split's job.
   std::vector<Rgb> ambient_, ambient_total_;
   std::vector<float> estimate_;
   size_t rays_total_ = 0;
@@ -367,6 +444,7 @@ bool FcrSolver::refine(float epsilon, bool first, RoundRecord& record) {
   for (size_t i = 0; i < links_.size(); ++i)
     if (i == 0 || links_[i].receiver != links_[i - 1].receiver) receiver_starts_.push_back(uint32_t(i));
   receiver_starts_.push_back(uint32_t(links_.size()));
+  set_coverage_scales();
   return refined;
 }
 
@@ -395,18 +473,23 @@ void FcrSolver::pull(double& reflected_power) {
       continue;
     }
     const ChannelVectors& irradiance = total_[e];
+    const ChannelVectors& front = front_total_[e];
     const Rgb& ambient = ambient_total_[e];
     if (is_planar(h_.kind[e])) {
       const Vec3f& n = h_.face_normal[h_.node[e]];
       for (int ch = 0; ch < 3; ++ch) {
-        const float reflected = m.reflectance_area[ch] * face_irradiance(n, irradiance[ch], ambient[ch]);
+        const float reflected = m.reflectance_area[ch] * face_irradiance(n, front[ch], irradiance[ch], ambient[ch]);
         power_[e][ch] = m.emitted_power_vector[ch] + reflected * n;
         scalar_power_[e][ch] = m.emitted_power_w[ch] + reflected;
         reflected_power += kLuminance[ch] * reflected;
       }
     } else {
       for (int ch = 0; ch < 3; ++ch) {
-        const float reflected = frontier_reflected_power(m, ch, irradiance[ch]) + ambient[ch] * m.reflectance_area[ch];
+        // The front part is non-negative on every face, so its reflected power is exactly
+        // (Σ ρA n)·Ẽ_front; only the rest needs the clamped estimate.
+        const float reflected = std::max(0.0f, m.reflectance_vector_area[ch].dot(front[ch])) +
+                                frontier_reflected_power(m, ch, irradiance[ch] - front[ch]) +
+                                ambient[ch] * m.reflectance_area[ch];
         // M·Ẽ = Σ ρA n (n·Ẽ) counts a face turned away from Ẽ (n·Ẽ < 0) as if it reflected
         // toward Ẽ: two back-to-back faces give twice the front face's P⃗. No set of faces can
         // radiate a power vector longer than its scalar power, so the reflected part is scaled
@@ -438,7 +521,7 @@ size_t FcrSolver::solve(double& reflected_power) {
   for (; sweep < size_t(std::max(1, options_.max_iterations)); ++sweep) {
     tbb::parallel_for(size_t(0), n, [&](size_t e) {
       gathered_[e] = zero_channel_vectors();
-      arriving_[e] = 0.0f;
+      front_gathered_[e] = zero_channel_vectors();
       ambient_[e] = Rgb::Zero();
     });
     const size_t groups = receiver_starts_.size() - 1;
@@ -455,11 +538,13 @@ size_t FcrSolver::solve(double& reflected_power) {
         // as |Ẽ_link| gave a flat wall cluster lit from its whole hemisphere a remainder of
         // (2π − π)L/4: the museum's room +16% in a furnace at 100k triangles, where links stop at
         // wall clusters instead of triangles, −4% with this rule.)
-        Rgb magnitudes = Rgb::Zero();
+        Rgb shares = Rgb::Zero();  // Σ share(x_link) over the links that may cancel
         ChannelVectors front_sum = zero_channel_vectors();
         const NormalCone& cone = h_.cone[r];
-        const float sin_half_angle = cone.cos_half_angle > 0.0f ? std::sqrt(1.0f - cone.cos_half_angle * cone.cos_half_angle)
-                                                                : std::numeric_limits<float>::infinity();
+        const float sin_half_angle = cone_sin_half_angle(cone);
+        std::array<CancellationMetric, 3> metric;
+        if (!planar)
+          for (int c = 0; c < 3; ++c) metric[c] = CancellationMetric::of(h_.moments[r], c);
         for (uint32_t i = lo; i < hi; ++i) {
           const Link& link = links_[i];
           const uint32_t s = link.source;
@@ -472,30 +557,57 @@ size_t FcrSolver::solve(double& reflected_power) {
           for (int c = 0; c < 3; ++c) sum[c] += one[c];
           if (!planar)
             for (int c = 0; c < 3; ++c) {
-              const float magnitude = one[c].norm();
-              if (cone.axis.dot(one[c]) >= magnitude * sin_half_angle)
+              if (cone.axis.dot(one[c]) >= one[c].norm() * sin_half_angle)
                 front_sum[c] += one[c];
               else
-                magnitudes[c] += magnitude;
+                shares[c] += metric[c].share(one[c]);
             }
         }
-        if (!planar)
-          for (int c = 0; c < 3; ++c) magnitudes[c] += front_sum[c].norm();
+        if (planar && coverage_scale_[g] < 1.0f)
+          for (int c = 0; c < 3; ++c) sum[c] *= coverage_scale_[g];
         gathered_[r] = sum;
-        arriving_[r] = luminance(magnitudes);
+        // A planar receiver's links all face it (make_link), so all of them are front.
+        front_gathered_[r] = planar ? sum : front_sum;
         if (!planar)
-          for (int c = 0; c < 3; ++c) ambient_[r][c] = 0.25f * std::max(0.0f, magnitudes[c] - sum[c].norm());
+          for (int c = 0; c < 3; ++c) ambient_[r][c] = std::max(0.0f, shares[c] - metric[c].share(sum[c] - front_sum[c]));
       }
     });
-    // Push: ids grow from parent to child.
+    // Push: ids grow from parent to child. The front part adds exactly (non-negative on every
+    // face below: a child's normals lie in its parent's cone). The parent's other part
+    // G_p = Ẽ_p − Ẽ_front,p is classified against the child's narrower cone: facing all its faces
+    // it becomes front; facing none of them it lights none of them and is dropped; otherwise G_p
+    // and the child's own G_c are summed and what the sum cancels comes back as the remainder
+    // share(G_p) + share(G_c) − share(G_p + G_c), as for the links at one element. Summing
+    // everything as one Ẽ instead (max(0, n·(Ẽ_p + Ẽ_c)) ≤ max(0, n·Ẽ_p) + max(0, n·Ẽ_c), with no
+    // remainder across levels) lost light the finer the links got: the museum's ring alone in its
+    // room as a furnace (exact B = 2) was −6.7% at inexact_link_penalty 8 and −12.9% at 1000,
+    // where clamping each of the same links on its own gives −1.6% at 1000; with this push (and
+    // CancellationMetric) −6.0% at 8, −4.0% at 100, −3.4% at 1000.
     for (size_t e = 0; e < n; ++e) {
       const uint32_t p = h_.parent[e];
       total_[e] = gathered_[e];
-      arriving_total_[e] = arriving_[e];
+      front_total_[e] = front_gathered_[e];
       ambient_total_[e] = ambient_[e];
       if (p != kInvalidIndex) {
-        for (int c = 0; c < 3; ++c) total_[e][c] += total_[p][c];
-        arriving_total_[e] += arriving_total_[p];
+        const NormalCone& cone = h_.cone[e];
+        const float sin_half_angle = cone_sin_half_angle(cone);
+        for (int c = 0; c < 3; ++c) {
+          Vec3f front = front_gathered_[e][c] + front_total_[p][c];
+          Vec3f rest = gathered_[e][c] - front_gathered_[e][c];
+          const Vec3f inherited = total_[p][c] - front_total_[p][c];
+          const float length = inherited.norm();
+          const float along = cone.axis.dot(inherited);
+          if (along >= length * sin_half_angle) {
+            front += inherited;
+          } else if (along > -length * sin_half_angle) {
+            const Vec3f sum = rest + inherited;
+            const CancellationMetric metric = CancellationMetric::of(h_.moments[e], c);
+            ambient_total_[e][c] += std::max(0.0f, metric.share(inherited) + metric.share(rest) - metric.share(sum));
+            rest = sum;
+          }
+          front_total_[e][c] = front;
+          total_[e][c] = front + rest;
+        }
         ambient_total_[e] += ambient_total_[p];
       }
     }
@@ -524,7 +636,7 @@ void FcrSolver::final_push(RadiositySolution& solution) const {
     Rgb b = h_.face_emitted_radiosity[f];
     const Vec3f& n = h_.face_normal[f];
     for (int c = 0; c < 3; ++c)
-      b[c] += h_.face_reflectance[f][c] * face_irradiance(n, total_[e][c], ambient_total_[e][c]);
+      b[c] += h_.face_reflectance[f][c] * face_irradiance(n, front_total_[e][c], total_[e][c], ambient_total_[e][c]);
     return b;
   };
   std::vector<uint32_t> outputs;
@@ -642,6 +754,7 @@ FcrResult FcrSolver::run() {
 
   result.links = links_;
   result.irradiance = total_;
+  result.front_irradiance = front_total_;
   result.ambient_irradiance = ambient_total_;
   result.power = power_;
   result.source_remainder = remainder_;

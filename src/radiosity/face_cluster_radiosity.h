@@ -61,7 +61,10 @@ struct FcrOptions {
   // (Those rows predate 8cb5504, which stopped counting links that face every face of the
   // receiver as cancelled, and 7e8ea3d, the folded clusters' finite bound and source remainder.
   // At 5d699c2, remainder and 1: statues −5..−13%, room −2.6..−3.1%, pedestals −13%, 302k links,
-  // 1.1 s; knot −5.7%.)
+  // 1.1 s; knot −5.7%.) Since the push keeps the links that face every face of their receiver
+  // apart and the remainder takes the receiver's own normals (CancellationMetric; measured on
+  // 79e801f + that change), with 1: statues −3.9..−7.7%, room −2.5..−2.8%, pedestals −12.8%,
+  // 259k links; knot −6.2%.
   double cancellation_split_divisor = 1.0;
   int multigrid_levels = 3;
   int max_rounds = 16;
@@ -80,6 +83,14 @@ inline float face_irradiance(const Vec3f& n, const Vec3f& irradiance, float ambi
   return std::max(0.0f, n.dot(irradiance)) + ambient;
 }
 
+// The same with the pushed Ẽ kept in two parts (FcrResult::front_irradiance): `front`, the sum of
+// the links that face every face below the element they arrived at (n·Ẽ ≥ 0 on each, so they add
+// exactly), and the rest, irradiance − front, which may be negative on some faces and is clamped
+// on its own so that it never cancels the front part.
+inline float face_irradiance(const Vec3f& n, const Vec3f& front, const Vec3f& irradiance, float ambient) {
+  return std::max(0.0f, n.dot(front)) + std::max(0.0f, n.dot(irradiance - front)) + ambient;
+}
+
 // Everything the solver built, for tests and diagnostics. `hierarchy` points into the scene and
 // the tree, which must outlive it.
 struct FcrResult {
@@ -87,6 +98,9 @@ struct FcrResult {
   ElementHierarchy hierarchy;
   std::vector<Link> links;          // the final links, sorted by receiver
   std::vector<ChannelVectors> irradiance;  // per element: total (pushed) Ẽ at the end
+  // per element: the part of `irradiance` that is non-negative on every face below it (see
+  // face_irradiance): a face's irradiance is max(0, n·front) + max(0, n·(irradiance − front)) + ambient.
+  std::vector<ChannelVectors> front_irradiance;
   // per element: the isotropic remainder of cancelled irradiance (W/m², pushed), added to every
   // face's max(0, n·Ẽ): a face's irradiance is max(0, n·irradiance) + ambient_irradiance.
   std::vector<Rgb> ambient_irradiance;
@@ -101,6 +115,7 @@ struct FcrResult {
 
 inline float FcrResult::face_irradiance(uint32_t e, const Vec3f& n, int c) const {
   const float ambient = e < ambient_irradiance.size() ? ambient_irradiance[e][c] : 0.0f;
+  if (e < front_irradiance.size()) return facerad::face_irradiance(n, front_irradiance[e][c], irradiance[e][c], ambient);
   return facerad::face_irradiance(n, irradiance[e][c], ambient);
 }
 

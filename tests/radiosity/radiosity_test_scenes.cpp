@@ -166,6 +166,29 @@ Scene furnace_room_with_knot(float reflectance, float emission_radiance, int wal
   return scene;
 }
 
+Scene furnace_room_with_ring(float reflectance, float emission_radiance, int wall_subdivisions, size_t ring_triangles) {
+  Scene scene = furnace_cube(reflectance, emission_radiance, wall_subdivisions);
+  scene.path = "generated:furnace-room-with-ring";
+  for (uint32_t t = 0; t < scene.mesh.triangle_count(); ++t) scene.mesh.material[t] = 0;
+  scene.materials[0].name = "room";
+  for (Vec3f& p : scene.mesh.positions) p *= 4.0f;
+  const uint32_t statue = add_material(scene, "statue", Rgb::Constant(reflectance), Rgb::Constant(emission_radiance));
+  TubeKnotShape ring;  // the museum's ring (museum_scene.cpp): (p, q) = (1, 0) is a torus
+  ring.p = 1;
+  ring.q = 0;
+  ring.major_radius_m = 0.32f;
+  ring.knot_radius_m = 0.0f;
+  ring.tube_radius_m = 0.12f;
+  ring.ripple_amplitude = 0.15f;  // nine ripples round the tube, two along it: concave valleys
+  ring.ripple_t = 9;
+  ring.ripple_v = 2;
+  const std::array<int, 2> segments = tube_segments_for(ring, ring_triangles);
+  SurfaceMesh mesh = make_tube_knot(ring, segments[0], segments[1]);
+  scale_and_translate(mesh, Vec3f::Ones(), Vec3f(2.0f, 2.0f, 2.0f));
+  add_surface_mesh(scene, "statue", mesh, statue);
+  return scene;
+}
+
 Scene cornell_box() { return load_scene(source_dir() / "scenes" / "cornell-box" / "cornell-box.json"); }
 
 std::vector<Rgb> object_mean_radiance(const Scene& scene, const RadiositySolution& solution) {

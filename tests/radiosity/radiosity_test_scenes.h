@@ -54,6 +54,11 @@ uint32_t add_surface_mesh(Scene& scene, const std::string& name, const SurfaceMe
 // direction and also sees itself, as the museum's statues do.
 Scene furnace_room_with_knot(float reflectance, float emission_radiance, int wall_subdivisions, size_t knot_triangles);
 
+// The same furnace room with the museum's ring (a torus of major radius 0.32 m, tube radius
+// 0.12 m rippled by 15%, about ring_triangles) floating at its centre, axis +z, material "statue":
+// a small, curved, closed object whose inner faces see mostly the ring itself across the hole.
+Scene furnace_room_with_ring(float reflectance, float emission_radiance, int wall_subdivisions, size_t ring_triangles);
+
 // scenes/cornell-box/cornell-box.json through load_scene.
 Scene cornell_box();
 

@@ -6,6 +6,7 @@
 // curved receiver cluster unless the receiver is split (cancellation_loss in the solver).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 
@@ -40,15 +41,62 @@ TEST(FcrCurvedReceiver, KnotInFurnaceRoomIsNotDark) {
       EXPECT_NEAR(deviation, 0.0, 0.02) << scene.objects[o].name;
     } else {
       // Knot: 10%. Measured −8.4% with cancellation_split_divisor 64 (−43% with 1, the old
-      // rule). What remains is not the receiver's cancellation: (a) the source side, a curved
-      // source cluster radiates max(0, P⃗·ω) < Σ B A max(0, n·ω) (a 1500-triangle knot goes from
-      // −6% to −0.2% when every vector-inexact link is refined, inexact_link_penalty 1000, at 4×
-      // the links); (b) self-links kept dormant below ε (self_link_power_bound), 2.3 points of the
-      // 8.4 here. 10% leaves room for those and the visibility rays' noise, and still fails the
-      // regression by a factor of 4.
+      // rule); −5.7% at 6a713cf; −6.2% since the push keeps the links that face every face apart
+      // and the remainder takes each cluster's own normals (the sphere-shaped |x|/4 it replaced
+      // over-gave a thin tube's clusters, which hid part of the rest). What remains is the knot's
+      // light from itself (link by link against polygon form factors, this scene): its point links
+      // between its own curved clusters deliver 1.02 W of the 1.44 W they stand for, and dormant
+      // self-links (self_link_power_bound) 0 of 0.11 W; the source side is not short (max(0, P⃗·d̂)
+      // + (S − |P⃗|)/4 is 5% above Σ B A max(0, n·d̂) toward the centroid direction), the room's
+      // light arrives within 0.4%. 10% leaves room for those and the visibility rays' noise, and
+      // still fails the old regression by a factor of 4.
       EXPECT_NEAR(deviation, 0.0, 0.10) << "statue";
     }
   }
+}
+
+// The museum's ring alone in the furnace room: every face's exact B is 2. Links into a curved
+// cluster that do not face all of its faces arrive at every level of its hierarchy; summed as one
+// Ẽ, the light of a coarse link from one side cancelled what a face received from the other side
+// through its own, finer links, with no remainder for it, so the ring grew darker the more the
+// oracle refined (inexact_link_penalty 8 → 1000: −6.7% → −12.9% on the museum's 1140-triangle
+// ring). The push keeps the links that face every face apart (face_cluster_radiosity.cpp), so
+// refining must now bring the ring closer to exact, not further.
+TEST(FcrCurvedReceiver, RingInFurnaceRoomGetsCloserToExactWhenRefined) {
+  const Scene scene = furnace_room_with_ring(0.5f, 1.0f / kPi, 2, 1000);
+  const ClusterTree tree = balanced_cluster_tree(scene);
+  RayScene rays(scene.mesh);
+  ASSERT_EQ(scene.objects.back().name, "statue");
+  const SceneObject& ring = scene.objects.back();
+  double deviation[2] = {0, 0};
+  const double penalties[2] = {8.0, 64.0};
+  for (int run = 0; run < 2; ++run) {
+    FcrOptions options;
+    options.error = 1e-3;
+    options.inexact_link_penalty = penalties[run];
+    const FcrResult r = solve_face_cluster_radiosity_detailed(scene, tree, rays, options);
+    double power = 0, area = 0, worst = 0;
+    for (uint32_t f = ring.first_triangle; f < ring.first_triangle + ring.triangle_count; ++f) {
+      const double a = scene.mesh.area(f), v = double(r.solution.radiosity[f][0]) / 2.0 - 1.0;
+      power += a * r.solution.radiosity[f][0];
+      area += a;
+      worst = std::max(worst, std::abs(v));
+    }
+    deviation[run] = power / area / 2.0 - 1.0;
+    std::printf("penalty %g: %zu links, ring mean B/B* - 1 = %+.3f%%, worst face %.3f%%\n", penalties[run],
+                r.solution.stats.links, 100.0 * deviation[run], 100.0 * worst);
+    // Mean 7%: measured −4.9% (penalty 8) and −4.6% (64) (before the fix −5.1% and −6.2%). What
+    // remains is the ring's light from itself: its point links between its own curved clusters
+    // deliver about 0.6-0.7 of the exchange they stand for (measured link by link against
+    // polygon form factors; the source side max(0, P⃗·d̂) + (S − |P⃗|)/4 is not short, it is 5-12%
+    // above Σ B A max(0, n·d̂) toward the centroid direction), and its dormant self-links. Worst
+    // face 20%: measured 13% and 15%, in the ripples' valleys, which see the ring itself most.
+    EXPECT_NEAR(deviation[run], 0.0, 0.07) << "penalty " << penalties[run];
+    EXPECT_LE(worst, 0.20) << "penalty " << penalties[run];
+  }
+  // More refinement may not move the ring away from exact (0.5 points of slack for the
+  // visibility rays of the new links).
+  EXPECT_LE(std::abs(deviation[1]), std::abs(deviation[0]) + 0.005);
 }
 
 }  // namespace
