@@ -9,13 +9,18 @@
 
 namespace facerad {
 
-void triangle_quadrature_points(const std::array<Vec3f, 3>& t, Vec3d points[3]) {
-  const Vec3d a = t[0].cast<double>(), b = t[1].cast<double>(), c = t[2].cast<double>();
-  constexpr double kMajor = 2.0 / 3.0, kMinor = 1.0 / 6.0;
-  points[0] = kMajor * a + kMinor * b + kMinor * c;
-  points[1] = kMinor * a + kMajor * b + kMinor * c;
-  points[2] = kMinor * a + kMinor * b + kMajor * c;
-}
+namespace {
+
+// The near-link receiver quadrature (form_factor.h, triangle_mean_vector_form_factor): leaves
+// once a sub-triangle's diameter is at most twice its distance from the source's edges, at most
+// 6 levels deep. Measured on 5 cm triangles 1 mm apart (test_form_factor_near.cpp), against a
+// 1M-point brute force: κ = 2, depth 5: 8e-5 relative, ~1300 evaluations; depth 7: 1e-5, ~3900;
+// κ = 0.5 costs 3× for the same error; the fixed 3-point rule: +23% right above, +98% half
+// overlapping. Depth 6 leaves a 5 cm receiver's finest cells at 0.8 mm, the hospital's gap.
+// Far links (distance ≥ 2× the receiver's size) stay a single leaf: the old 3-point rule.
+constexpr AdaptiveQuadrature kNearLinkQuadrature{2.0, 6};
+
+}  // namespace
 
 int clip_polygon_to_halfspace(const Vec3d* in, int count, const Vec3d& n, const Vec3d& p, Vec3d* out) {
   int m = 0;
@@ -49,39 +54,32 @@ Link make_link(const ElementHierarchy& h, uint32_t source, uint32_t receiver, fl
   if (is_planar(h.kind[source])) {
     // Exact: mean over the receiver of the vector form factor of the (clipped) source polygon.
     link.kind = LinkKind::kPolygon;
-    Vec3d polygon[4], clipped[4];
+    Vec3d polygon[3], clipped[4];
     for (int k = 0; k < 3; ++k) polygon[k] = h.corners[source][k].cast<double>();
-    int count = 3;
-    const Vec3d* poly = polygon;
-    Vec3d points[3];
-    int point_count = 1;
-    if (receiver_planar) {
-      triangle_quadrature_points(h.corners[receiver], points);
-      point_count = 3;
-      // Only the part of the source above the receiver's plane lights its front side.
-      count = clip_polygon_to_halfspace(polygon, 3, receiver_normal.cast<double>(),
-                                        h.corners[receiver][0].cast<double>(), clipped);
-      poly = clipped;
-    } else {
-      points[0] = h.centroid[receiver].cast<double>();
-    }
-    if (count < 3) return link;  // zero vector: nothing of the source is in front of the receiver
     const Vec3d sn = h.face_normal[h.node[source]].cast<double>();
     const Vec3d s0 = polygon[0];
+    const Vec3d receiver_point = receiver_planar ? h.corners[receiver][0].cast<double>() : h.centroid[receiver].cast<double>();
     // A point in the source's own plane sees none of it, but rounding of the float corners can
     // put it a hair in front, where the form factor of a polygon through the point is garbage
     // (a twin sheet coincident with its original got +35%): within a few float ulps of the
     // coordinates' magnitude counts as in the plane.
     const double in_plane = 8.0 * double(std::numeric_limits<float>::epsilon()) *
-                            std::max({s0.cwiseAbs().maxCoeff(), points[0].cwiseAbs().maxCoeff(), 1e-30});
-    Vec3d sum = Vec3d::Zero();
-    for (int i = 0; i < point_count; ++i) {
-      // A one-sided source lights only the points in front of it.
-      if (sn.dot(points[i] - s0) <= in_plane) continue;
-      sum += polygon_vector_form_factor(points[i], poly, count);
+                            std::max({s0.cwiseAbs().maxCoeff(), receiver_point.cwiseAbs().maxCoeff(), 1e-30});
+    Vec3d mean = Vec3d::Zero();
+    if (receiver_planar) {
+      // Only the part of the source above the receiver's plane lights its front side.
+      const int count = clip_polygon_to_halfspace(polygon, 3, receiver_normal.cast<double>(), receiver_point, clipped);
+      if (count < 3) return link;  // zero vector: nothing of the source is in front of the receiver
+      // The receiver's mean, adaptively where the source is near (form_factor.h): a fixed 3-point
+      // rule created light between sheets in near contact (test_fcr_near_contact.cpp).
+      const std::array<Vec3d, 3> corners = {h.corners[receiver][0].cast<double>(), h.corners[receiver][1].cast<double>(),
+                                            h.corners[receiver][2].cast<double>()};
+      mean = triangle_mean_vector_form_factor(corners, clipped, count, sn, in_plane, kNearLinkQuadrature);
+      if (mean.dot(receiver_normal.cast<double>()) <= 0) return link;
+    } else if (sn.dot(receiver_point - s0) > in_plane) {
+      // A cluster receiver: Φ at its centroid (a one-sided source lights only points in front).
+      mean = polygon_vector_form_factor(receiver_point, polygon, 3);
     }
-    Vec3d mean = sum / double(point_count);
-    if (receiver_planar && mean.dot(receiver_normal.cast<double>()) <= 0) return link;
     link.vector = (double(visibility) * mean).cast<float>();
     return link;
   }

@@ -54,10 +54,6 @@ inline void gather_isotropic_link(const Link& link, const Rgb& source_scalar_pow
   for (int c = 0; c < 3; ++c) irradiance[c] -= (link.gain * 0.25f * source_scalar_power[c]) * link.vector;
 }
 
-// The interior quadrature points of a triangle (barycentrics (2/3, 1/6, 1/6) and permutations):
-// exact for quadratic integrands, and never on an edge a neighbouring source may share.
-void triangle_quadrature_points(const std::array<Vec3f, 3>& t, Vec3d points[3]);
-
 // Sutherland–Hodgman clip of a convex polygon to the half-space n·(y − p) ≥ 0. Returns the new
 // vertex count (at most count + 1); out must hold count + 1 vertices.
 int clip_polygon_to_halfspace(const Vec3d* in, int count, const Vec3d& n, const Vec3d& p, Vec3d* out);

@@ -158,15 +158,23 @@ TEST(FcrNearContact, RoomMatchesThePathTracerAndTheLambertBound) {
 // front emitting Le and reflecting ρ. A closed enclosure of one ρ and one Eᵉ has the exact
 // solution B = π·Le/(1 − ρ) on every face, whatever its geometry, so the gap's near links (the
 // up-facing sheet and the ceiling 1 mm apart) must neither lose nor create light.
-// DISABLED: fcr CREATES light in the gap. Measured at 6bc7f19 (ε 1e-3), per object B/B* − 1:
+// DISABLED: fcr puts too much light into the gap. Measured at 6bc7f19 (ε 1e-3), per object B/B* − 1:
 //   ρ 0.5: lamp up +18.6%, ceiling +2.2%, rest within 0.3%, reflected +1.8% (47k links);
 //   ρ 0.8: lamp up +67.9%, ceiling +5.4%, reflected +2.8% (197k links);
 //   ρ 0.9: the Jacobi solve diverges and the refinement runs out of memory (24 GB, OOM-killed).
 // The sheet and the ceiling patch above it see each other with F ≈ 1 both ways; an overestimate
 // of 1 + δ per transfer makes the loop gain ρ(1 + δ) per bounce, divergent once ρ(1 + δ) > 1.
-// This is the instability behind the reverted push change (9711b1b diverged on the hospital) and
-// a likely part of the hospital's +16..21%. Enable when the near-link transfer is energy-bounded
-// (a source's form factors summing to at most 1), with ρ raised to 0.9.
+// Cause 1 (fixed): the kPolygon links' 3-point receiver mean. Measured per link against a fine
+// quadrature: lamp up → ceiling delivered 1.7287 W instead of 1.4400 (+20%) at uniform B = 1.
+// The adaptive near-link quadrature (form_factor.h) gives 1.4392 (−0.05%), and then
+//   ρ 0.5: lamp up +12.9%, ceiling +0.85% (46k links); ρ 0.8: +67.9%, +5.8% (183k links);
+//   ρ 0.9: converges now (394k links), but lamp up +121%, ceiling +10.9%.
+// Cause 2 (open): coarse ceiling receivers linked to the floor and walls spread the room's light
+// uniformly, also onto their part hidden above the lamp (V is the receiver's mean). Measured at
+// ρ 0.5: the ceiling leaves above the lamp get E = 1.13 from the room through such ancestor links
+// (exact ≈ 0: the lamp hides the room) on top of 2.10 from the lamp, so B = 2.54 there (exact 2),
+// and the cavity (F ≈ 1 both ways) multiplies that by 1/(1 − ρ²): what grows with ρ. Needs
+// partial visibility at a receiver in near contact to refine it. Enable then, with ρ raised to 0.9.
 TEST(FcrNearContact, DISABLED_TwoSidedLampOneMillimetreUnderTheCeilingOfAFurnaceKeepsTheBalance) {
   Scene scene;
   const float rho = 0.5f, le = 1.0f / kPi;
