@@ -21,6 +21,8 @@ namespace {
 
 constexpr int kMaxShooterSamples = 64;
 constexpr int kMaxReceiverSamples = 16;
+constexpr int kMaxElementLevel = 3;
+constexpr int kMaxElementsPerPatch = 1 << (2 * kMaxElementLevel);  // 4^3 = 64
 
 // The patches, as parallel arrays. Corners run counter-clockwise seen from the side the patch
 // emits and receives on, so `normal` is that side's outward normal (a two-sided face's back
@@ -36,8 +38,32 @@ struct Patches {
   std::vector<Rgb> reflectance;
   std::vector<Rgb> emitted_radiosity;
 
+  // The receiving elements (Cohen et al. 1986 substructuring): patch i's elements_per_patch
+  // sub-triangles are elements [i·K, (i+1)·K), in subdivide()'s order, with the patch's normal,
+  // triangle and material.
+  int elements_per_patch = 1;
+  std::vector<std::array<Vec3f, 3>> element_corners;
+  std::vector<Vec3f> element_centroid;
+  std::vector<float> element_area_m2;
+
   size_t size() const { return area_m2.size(); }
+  size_t element_count() const { return element_area_m2.size(); }
 };
+
+// Regular 4-way midpoint subdivision of one patch into 4^level elements, subdivide()'s order.
+void add_elements(Patches& p, const Vec3f& a, const Vec3f& b, const Vec3f& c, int level) {
+  if (level == 0) {
+    p.element_corners.push_back({a, b, c});
+    p.element_centroid.push_back((a + b + c) / 3.0f);
+    p.element_area_m2.push_back(0.5f * (b - a).cross(c - a).norm());
+    return;
+  }
+  Vec3f ab = 0.5f * (a + b), bc = 0.5f * (b + c), ca = 0.5f * (c + a);
+  add_elements(p, a, ab, ca, level - 1);
+  add_elements(p, ab, b, bc, level - 1);
+  add_elements(p, ca, bc, c, level - 1);
+  add_elements(p, ab, bc, ca, level - 1);
+}
 
 void add_patch(Patches& p, const Vec3f& a, const Vec3f& b, const Vec3f& c, uint32_t t, bool back,
                const Material& m) {
@@ -80,6 +106,9 @@ Patches build_patches(const Scene& scene, const ProgressiveOptions& options) {
     subdivide(p, a, b, c, level, t, false, m);
     if (m.two_sided) subdivide(p, a, c, b, level, t, true, m);
   }
+  int element_level = std::clamp(options.element_level, 0, kMaxElementLevel);
+  p.elements_per_patch = 1 << (2 * element_level);
+  for (size_t i = 0; i < p.size(); ++i) add_elements(p, p.corners[i][0], p.corners[i][1], p.corners[i][2], element_level);
   return p;
 }
 
@@ -96,10 +125,29 @@ int clip_to_horizon(const std::array<Vec3f, 3>& triangle, const Vec3d& x, const 
 }
 
 // Everything one shot needs to evaluate a receiver, read-only during the parallel loop.
+//
+// Substructuring (Cohen, Greenberg, Immel & Brock 1986): patches shoot, elements receive, and each
+// element keeps its own unshot radiosity ΔB_e. A shot of patch s sends a receiving point x
+//     ΔB(x) = ρ(x) Σ_e ΔB_e F(x → e),   F(x → e) = ∫_e cosθ_x cosθ_y v(x, y) / (π r²) dy,
+// the sum over s's elements. Its Wallace estimate draws the n shooter points y_j with density
+// p(y) = ΔB(y) / Φ_s over the patch (luminance; ΔB(y) = ΔB_e on element e, Φ_s = Σ_e ΔB_e A_e), in
+// n strata of that power's cumulative distribution, uniform (stratified) within each element:
+//     Σ_e ΔB_e F(x → e) ≈ (1/n) Σ_j ΔB(y_j) G(x, y_j) v_j / p(y_j) = Σ_j ΔB_{e_j} a_{e_j} G_j v_j,
+//     a_e = Φ_s / (n ΔB_e)  (the area a point of element e stands for: A_e over its expected count
+//     n ΔB_e A_e / Φ_s), G = cosθ_x cosθ_y / (π r² + a), the disc-source term of Wallace et al.
+// Per colour channel the point carries ΔB_e(c)·a_e (the channels share the luminance's points).
+// For a uniform patch a_e = A_s/n: exactly the one-radiosity patch shot. Where ΔB is concentrated
+// (a ceiling patch straddling the edge of a lamp 2 cm below it, bright only right above the lamp,
+// where the lamp hides it from the room) the points sit where the power is, so their visibility
+// is the visibility of the light: with one ΔB per patch spread uniformly over its area the light of
+// the spot left from the parts the room can see (test_progressive_near_contact: floor 4.8×,
+// walls 3.5× the path tracer). The receiving elements also resolve where a patch receives: a
+// patch straddling the lamp's edge gets the spot's light on its part above the lamp only.
 struct ShotContext {
   const Patches* patches;
   const RayScene* rays;
-  const std::vector<SurfaceSample>* receiver_points;  // receiver_samples per patch
+  const std::vector<SurfaceSample>* receiver_points;  // receiver_samples per element
+  float element_near_factor;
   int receiver_samples;
   int shooter_samples;
   float near_factor;
@@ -107,10 +155,123 @@ struct ShotContext {
   uint64_t seed;
   uint64_t shot;
   uint32_t shooter;
+  // The shooter's elements this shot: unshot ΔB_e·a_e per point (per channel), the area share a_e,
+  // the inclusive cumulative luminance power Σ ΔB·A over its elements, and, when only one element
+  // holds power, that element (then every point is drawn on it, as for an unsplit patch).
+  std::array<Rgb, kMaxElementsPerPatch> shot_unshot;
+  std::array<Rgb, kMaxElementsPerPatch> carried;
+  std::array<float, kMaxElementsPerPatch> share_m2;
+  std::array<double, kMaxElementsPerPatch> cumulative_power;
+  int powered_elements;
+  int single_powered;
+  // Every element holds the same ΔB (an emitter, or a patch lit only from afar): the patch shoots
+  // as one, its data in slot 0 (points on the whole patch, Lambert's factor of the whole patch).
+  bool uniform;
 };
 
-// Mean over the receiver's points of the point-to-shooter form factor F(x → s), with visibility.
-double receiver_form_factor(const ShotContext& ctx, uint32_t r, size_t& rays_cast) {
+// Σ_e ΔB_e F(x → e) over the shooter's elements at receiving point x (normal nr), with visibility.
+// n shooter points (≤ ctx.shooter_samples): each then stands for shooter_samples/n times the area.
+Rgb point_gather(const ShotContext& ctx, const SurfaceSample& x, const Vec3f& nr, int n, Pcg32& rng,
+                 size_t& rays_cast) {
+  const Patches& p = *ctx.patches;
+  const uint32_t s = ctx.shooter;
+  const Vec3f& ns = p.normal[s];
+  const Vec3f& cs = p.centroid[s];
+  const int K = p.elements_per_patch;
+  const size_t first_element = size_t(s) * K;
+  if (!(ns.dot(x.position - cs) > 0.0f)) return Rgb::Zero();  // x behind the shooter: it emits nothing there
+
+  // The n shooter points, drawn by power (see ShotContext), grouped by element.
+  std::array<SurfaceSample, kMaxShooterSamples> samples;
+  std::array<uint8_t, kMaxShooterSamples> element_of;
+  const float share_scale = float(ctx.shooter_samples) / float(n);
+  if (ctx.uniform || ctx.powered_elements == 1) {
+    // One radiosity over the whole patch (or one element): stratified points on that triangle.
+    const auto& c = ctx.uniform ? p.corners[s] : p.element_corners[first_element + ctx.single_powered];
+    sample_triangle(c[0], c[1], c[2], ns, p.triangle[s], rng, std::span<SurfaceSample>(samples.data(), size_t(n)));
+    std::fill(element_of.begin(), element_of.begin() + n, uint8_t(ctx.single_powered));
+  } else {
+    std::array<uint8_t, kMaxElementsPerPatch> count;
+    std::fill(count.begin(), count.begin() + K, uint8_t(0));
+    const double total = ctx.cumulative_power[K - 1];
+    for (int i = 0; i < n; ++i) {
+      const double u = (i + double(rng.next_float())) / n * total;
+      int e = int(std::upper_bound(ctx.cumulative_power.begin(), ctx.cumulative_power.begin() + K, u) -
+                  ctx.cumulative_power.begin());
+      e = std::min(e, K - 1);
+      while (e > 0 && ctx.share_m2[e] <= 0.0f) --e;  // u at the top edge of a zero-power element's empty range
+      ++count[e];
+    }
+    int offset = 0;
+    for (int e = 0; e < K; ++e) {
+      if (count[e] == 0) continue;
+      const auto& c = p.element_corners[first_element + e];
+      sample_triangle(c[0], c[1], c[2], ns, p.triangle[s], rng,
+                      std::span<SurfaceSample>(samples.data() + offset, size_t(count[e])));
+      std::fill(element_of.begin() + offset, element_of.begin() + offset + count[e], uint8_t(e));
+      offset += count[e];
+    }
+  }
+
+  Rgb wallace = Rgb::Zero();
+  double kernel = 0.0, visible_kernel = 0.0;
+  const float patch_area = p.area_m2[s];
+  for (int j = 0; j < n; ++j) {
+    const SurfaceSample& y = samples[j];
+    Vec3f d = y.position - x.position;
+    float r2 = d.squaredNorm();
+    float cos_r_times_r = nr.dot(d);
+    float cos_s_times_r = -ns.dot(d);
+    if (!(cos_r_times_r > 0.0f && cos_s_times_r > 0.0f)) continue;
+    const int e = element_of[j];
+    // Disc term with the point's area share, at most the patch's (a share above it belongs to
+    // a rare point of a dim element, whose disc is no bigger than the patch).
+    const float share = share_scale * ctx.share_m2[e];
+    const float g = (cos_r_times_r * cos_s_times_r / r2) / (kPi * r2 + std::min(share, patch_area));
+    kernel += g;
+    ++rays_cast;
+    if (segment_unoccluded(*ctx.rays, x, y)) {
+      visible_kernel += g;
+      wallace += ctx.carried[e] * (share_scale * g);
+    }
+  }
+  const float near_distance = ctx.near_factor * p.radius_m[s];
+  if (!(near_distance > 0.0f && (x.position - cs).norm() < near_distance)) return wallace;
+
+  // Near the shooter the point-source sum is biased: Lambert's exact unoccluded factor of each
+  // element (clipped to x's horizon), times the visible fraction of the same points. They carry
+  // equal power Φ_s/n each, so the G-weighted fraction is the power-weighted one.
+  const Vec3d xd = x.position.cast<double>(), nd = nr.cast<double>();
+  Rgb exact = Rgb::Zero();
+  for (int e = 0; e < (ctx.uniform ? 1 : K); ++e) {
+    if (ctx.share_m2[e] <= 0.0f) continue;
+    std::array<Vec3d, 4> polygon;
+    int count = clip_to_horizon(ctx.uniform ? p.corners[s] : p.element_corners[first_element + e], xd, nd,
+                                polygon.data());
+    if (count < 3) continue;
+    exact += ctx.shot_unshot[e] * float(std::max(0.0, point_polygon_form_factor(xd, nd, polygon.data(), count)));
+  }
+  if ((exact <= 0.0f).all()) return Rgb::Zero();
+  double visible;
+  if (kernel > 0.0) {
+    visible = visible_kernel / kernel;
+  } else {
+    // Every point fell below x's horizon: one ray to the clipped patch's vertex mean.
+    std::array<Vec3d, 4> polygon;
+    int count = clip_to_horizon(p.corners[s], xd, nd, polygon.data());
+    if (count < 3) return Rgb::Zero();
+    Vec3d mean = Vec3d::Zero();
+    for (int k = 0; k < count; ++k) mean += polygon[k];
+    SurfaceSample y{(mean / count).cast<float>(), ns, p.triangle[s]};
+    ++rays_cast;
+    visible = segment_unoccluded(*ctx.rays, x, y) ? 1.0 : 0.0;
+  }
+  return exact * float(visible);
+}
+
+// Gathers the shot into receiver patch r's elements: ΔB_e += ρ_r · mean over e's points of
+// Σ ΔB F (written to gathered[0..K)). False when the pair cannot exchange light.
+bool receiver_gather(const ShotContext& ctx, uint32_t r, Rgb* gathered, size_t& rays_cast) {
   const Patches& p = *ctx.patches;
   const uint32_t s = ctx.shooter;
   const Vec3f& ns = p.normal[s];
@@ -124,55 +285,27 @@ double receiver_form_factor(const ShotContext& ctx, uint32_t r, size_t& rays_cas
     ahead_of_shooter = std::max(ahead_of_shooter, ns.dot(p.corners[r][k] - cs));
     ahead_of_receiver = std::max(ahead_of_receiver, nr.dot(p.corners[s][k] - p.centroid[r]));
   }
-  if (ahead_of_shooter <= ctx.plane_tolerance_m || ahead_of_receiver <= ctx.plane_tolerance_m) return 0.0;
+  if (ahead_of_shooter <= ctx.plane_tolerance_m || ahead_of_receiver <= ctx.plane_tolerance_m) return false;
 
   Pcg32 rng(link_seed(s, r, ctx.shot), ctx.seed);
-  std::array<SurfaceSample, kMaxShooterSamples> samples;
-  std::span<SurfaceSample> shooter_points(samples.data(), size_t(ctx.shooter_samples));
-  const float sample_area = p.area_m2[s] / float(ctx.shooter_samples);
-  const float near_distance = ctx.near_factor * p.radius_m[s];
-
-  double sum = 0.0;
-  for (int j = 0; j < ctx.receiver_samples; ++j) {
-    const SurfaceSample& x = (*ctx.receiver_points)[size_t(r) * ctx.receiver_samples + j];
-    if (!(ns.dot(x.position - cs) > 0.0f)) continue;  // x behind the shooter: it emits nothing there
-    sample_triangle(p.corners[s][0], p.corners[s][1], p.corners[s][2], ns, p.triangle[s], rng, shooter_points);
-    double wallace = 0.0, weight = 0.0;
-    for (const SurfaceSample& y : shooter_points) {
-      Vec3f d = y.position - x.position;
-      float r2 = d.squaredNorm();
-      float cos_r_times_r = nr.dot(d);
-      float cos_s_times_r = -ns.dot(d);
-      if (!(cos_r_times_r > 0.0f && cos_s_times_r > 0.0f)) continue;
-      float w = sample_area * (cos_r_times_r * cos_s_times_r / r2) / (kPi * r2 + sample_area);
-      weight += w;
-      ++rays_cast;
-      if (segment_unoccluded(*ctx.rays, x, y)) wallace += w;
-    }
-    if (near_distance > 0.0f && (x.position - cs).norm() < near_distance) {
-      // Near the shooter: exact unoccluded factor × the ΔF-weighted visible fraction.
-      std::array<Vec3d, 4> polygon;
-      const Vec3d xd = x.position.cast<double>(), nd = nr.cast<double>();
-      int count = clip_to_horizon(p.corners[s], xd, nd, polygon.data());
-      if (count < 3) continue;
-      double exact = std::max(0.0, point_polygon_form_factor(xd, nd, polygon.data(), count));
-      double visible;
-      if (weight > 0.0) {
-        visible = wallace / weight;
-      } else {
-        // Every sample fell below x's horizon: one ray to the clipped polygon's vertex mean.
-        Vec3d mean = Vec3d::Zero();
-        for (int k = 0; k < count; ++k) mean += polygon[k];
-        SurfaceSample y{(mean / count).cast<float>(), ns, p.triangle[s]};
-        ++rays_cast;
-        visible = segment_unoccluded(*ctx.rays, x, y) ? 1.0 : 0.0;
-      }
-      sum += exact * visible;
-    } else {
-      sum += wallace;
-    }
+  const int K = p.elements_per_patch;
+  // Every element gathers at its own points, so that each point's form factors sum to what the
+  // enclosure gives it (a furnace stays exact: mixing patch-centroid and element-point factors
+  // does not). Near the shooter (centroids closer than element_near_factor × the radii summed:
+  // where a lamp 2 cm under a ceiling lights a spot smaller than a patch) each point gets all n
+  // shooter points; farther, where the shot's irradiance is smooth over the receiver, the patch's
+  // n points are split over its elements (n/K each, at least 1), the unsplit patch's ray count.
+  const float element_distance = ctx.element_near_factor * (p.radius_m[s] + p.radius_m[r]);
+  const bool near = (p.centroid[r] - cs).norm() < element_distance;
+  const int n = near ? ctx.shooter_samples : std::max(1, ctx.shooter_samples / K);
+  for (int k = 0; k < K; ++k) {
+    const size_t e = size_t(r) * K + k;
+    Rgb sum = Rgb::Zero();
+    for (int j = 0; j < ctx.receiver_samples; ++j)
+      sum += point_gather(ctx, (*ctx.receiver_points)[e * ctx.receiver_samples + j], nr, n, rng, rays_cast);
+    gathered[k] = p.reflectance[r] * sum / float(ctx.receiver_samples);
   }
-  return sum / ctx.receiver_samples;
+  return true;
 }
 
 std::string round_json(size_t shots, double unshot_fraction, size_t rays, double seconds) {
@@ -255,27 +388,40 @@ RadiositySolution solve_progressive_radiosity(const Scene& scene, const RayScene
     log_warning("progressive radiosity on " + std::to_string(n) + " patches casts ~" +
                 std::to_string(n * size_t(shooter_samples)) + " rays per shot and needs several shots per patch");
 
-  // Receiver points: the centroid, or stratified points fixed per patch for the whole solve.
-  std::vector<SurfaceSample> receiver_points(n * receiver_samples);
-  tbb::parallel_for(size_t(0), n, [&](size_t i) {
-    std::span<SurfaceSample> out(&receiver_points[i * receiver_samples], size_t(receiver_samples));
+  // Receiver points per element: its centroid, or stratified points fixed for the whole solve.
+  const int K = p.elements_per_patch;
+  const size_t ne = p.element_count();
+  std::vector<SurfaceSample> receiver_points(ne * receiver_samples);
+  tbb::parallel_for(size_t(0), ne, [&](size_t e) {
+    const size_t i = e / K;
+    std::span<SurfaceSample> out(&receiver_points[e * receiver_samples], size_t(receiver_samples));
     if (receiver_samples == 1) {
-      out[0] = {p.centroid[i], p.normal[i], p.triangle[i]};
+      out[0] = {p.element_centroid[e], p.normal[i], p.triangle[i]};
     } else {
-      Pcg32 rng(link_seed(i, i, 0x7265636569766572ULL), options.seed);
-      sample_triangle(p.corners[i][0], p.corners[i][1], p.corners[i][2], p.normal[i], p.triangle[i], rng, out);
+      Pcg32 rng(link_seed(e, e, 0x7265636569766572ULL), options.seed);
+      const auto& c = p.element_corners[e];
+      sample_triangle(c[0], c[1], c[2], p.normal[i], p.triangle[i], rng, out);
     }
   });
   solution.stats.phase_seconds.push_back({"mesh", mesh_timer.seconds()});
 
   Timer shoot_timer;
-  std::vector<Rgb> radiosity(p.emitted_radiosity);
-  std::vector<Rgb> unshot(p.emitted_radiosity);
+  // Per element: radiosity and unshot radiosity, both starting at the patch's emission.
+  std::vector<Rgb> radiosity(ne), unshot(ne);
+  for (size_t e = 0; e < ne; ++e) radiosity[e] = unshot[e] = p.emitted_radiosity[e / K];
   double emitted_luminance = 0.0;
-  for (size_t i = 0; i < n; ++i) emitted_luminance += double(luminance(p.emitted_radiosity[i])) * p.area_m2[i];
+  for (size_t e = 0; e < ne; ++e) emitted_luminance += double(luminance(unshot[e])) * p.element_area_m2[e];
 
-  ShotContext ctx{&p, &rays, &receiver_points, receiver_samples, shooter_samples, options.near_factor,
-                  1e-6f * rays.bounds().diagonal(), options.seed, 0, 0};
+  ShotContext ctx{};
+  ctx.patches = &p;
+  ctx.rays = &rays;
+  ctx.receiver_points = &receiver_points;
+  ctx.element_near_factor = options.element_near_factor;
+  ctx.receiver_samples = receiver_samples;
+  ctx.shooter_samples = shooter_samples;
+  ctx.near_factor = options.near_factor;
+  ctx.plane_tolerance_m = 1e-6f * rays.bounds().diagonal();
+  ctx.seed = options.seed;
   // A closed scene of reflectance 1 never converges; the guard bounds the run and says so.
   const size_t shot_cap = options.max_shots > 0 ? options.max_shots : std::max<size_t>(1000, 200 * n);
   std::atomic<size_t> total_rays{0};
@@ -288,11 +434,13 @@ RadiositySolution solve_progressive_radiosity(const Scene& scene, const RayScene
       log_warning("progressive radiosity interrupted after " + std::to_string(shots) + " shots");
       break;
     }
-    // The shooter: most unshot power. The O(n) scan is negligible next to the shot's n rays.
+    // The shooter: the patch with most unshot power (its elements' sum). The O(elements) scan is
+    // negligible next to the shot's elements × samples rays.
     uint32_t shooter = 0;
     double best = -1.0, unshot_total = 0.0;
     for (size_t i = 0; i < n; ++i) {
-      double power = double(luminance(unshot[i])) * p.area_m2[i];
+      double power = 0.0;
+      for (int k = 0; k < K; ++k) power += double(luminance(unshot[i * K + k])) * p.element_area_m2[i * K + k];
       unshot_total += power;
       if (power > best) best = power, shooter = uint32_t(i);
     }
@@ -303,22 +451,48 @@ RadiositySolution solve_progressive_radiosity(const Scene& scene, const RayScene
                   " shots with unshot power " + std::to_string(unshot_fraction) + " of the emitted");
       break;
     }
-    const Rgb shot_radiosity = unshot[shooter];
-    unshot[shooter] = Rgb::Zero();
+    // The shooter's elements: power CDF and each point's area share a_e = Φ_s / (n ΔB_e).
+    double cumulative = 0.0;
+    ctx.powered_elements = 0;
+    ctx.single_powered = 0;
+    for (int k = 0; k < K; ++k) {
+      const size_t e = size_t(shooter) * K + k;
+      const Rgb delta = unshot[e];
+      unshot[e] = Rgb::Zero();
+      const double lum = double(luminance(delta));
+      ctx.shot_unshot[k] = delta;
+      cumulative += lum > 0.0 ? lum * p.element_area_m2[e] : 0.0;
+      ctx.cumulative_power[k] = cumulative;
+      if (lum > 0.0) ++ctx.powered_elements, ctx.single_powered = k;
+    }
+    for (int k = 0; k < K; ++k) {
+      const double lum = double(luminance(ctx.shot_unshot[k]));
+      const float share = lum > 0.0 ? float(cumulative / (double(shooter_samples) * lum)) : 0.0f;
+      ctx.share_m2[k] = share;
+      ctx.carried[k] = lum > 0.0 ? Rgb(ctx.shot_unshot[k] * share) : Rgb::Zero();
+    }
+    ctx.uniform = K > 1 && ctx.powered_elements == K;
+    for (int k = 1; k < K && ctx.uniform; ++k) ctx.uniform = (ctx.shot_unshot[k] == ctx.shot_unshot[0]).all();
+    if (ctx.uniform) {
+      ctx.share_m2[0] = p.area_m2[shooter] / float(shooter_samples);
+      ctx.carried[0] = ctx.shot_unshot[0] * ctx.share_m2[0];
+      ctx.single_powered = 0;
+    }
     ctx.shot = shots;
     ctx.shooter = shooter;
     tbb::parallel_for(tbb::blocked_range<size_t>(0, n, 32), [&](const tbb::blocked_range<size_t>& range) {
       size_t rays_cast = 0;
+      std::array<Rgb, kMaxElementsPerPatch> gathered;
       // A shot of a big scene casts millions of rays; polled per block of receivers so that a
       // cancel takes effect within one block (the interrupted shot reaches only part of them).
       if (cancel_requested()) return;
       for (size_t r = range.begin(); r != range.end(); ++r) {
         if (r == shooter || (p.reflectance[r] <= 0.0f).all()) continue;
-        double f = receiver_form_factor(ctx, uint32_t(r), rays_cast);
-        if (f <= 0.0) continue;
-        Rgb gathered = p.reflectance[r] * shot_radiosity * float(f);
-        radiosity[r] += gathered;
-        unshot[r] += gathered;
+        if (!receiver_gather(ctx, uint32_t(r), gathered.data(), rays_cast)) continue;
+        for (int k = 0; k < K; ++k) {
+          radiosity[r * K + k] += gathered[k];
+          unshot[r * K + k] += gathered[k];
+        }
       }
       total_rays.fetch_add(rays_cast, std::memory_order_relaxed);
     });
@@ -333,38 +507,41 @@ RadiositySolution solve_progressive_radiosity(const Scene& scene, const RayScene
 
   // Ambient (Cohen et al. 1988 §4): the unshot radiosity, spread uniformly and interreflected with
   // the scene's area-mean reflectance, added for display only (never shot).
-  if (options.ambient && n > 0) {
+  if (options.ambient && ne > 0) {
     Rgb reflectance_area = Rgb::Zero(), unshot_area = Rgb::Zero();
     double total_area = 0.0;
-    for (size_t i = 0; i < n; ++i) {
-      reflectance_area += p.reflectance[i] * p.area_m2[i];
-      unshot_area += unshot[i] * p.area_m2[i];
-      total_area += p.area_m2[i];
+    for (size_t e = 0; e < ne; ++e) {
+      reflectance_area += p.reflectance[e / K] * p.element_area_m2[e];
+      unshot_area += unshot[e] * p.element_area_m2[e];
+      total_area += p.element_area_m2[e];
     }
     Rgb mean_reflectance = reflectance_area / float(total_area);
     Rgb interreflection = 1.0f / (1.0f - mean_reflectance.min(0.999f));
     Rgb ambient = interreflection * unshot_area / float(total_area);
-    for (size_t i = 0; i < n; ++i) radiosity[i] += p.reflectance[i] * ambient;
+    for (size_t e = 0; e < ne; ++e) radiosity[e] += p.reflectance[e / K] * ambient;
   }
   solution.stats.phase_seconds.push_back({"shoot", shoot_timer.seconds()});
 
-  // Back to the input triangles: area-weighted patch means per side.
+  // Back to the input triangles: area-weighted element means per side (B·A of a triangle is the
+  // sum of its elements' B·A, so the power is preserved).
   const size_t nt = scene.mesh.triangle_count();
   solution.radiosity.assign(nt, Rgb::Zero());
   solution.radiosity_back.assign(nt, Rgb::Zero());
   std::vector<double> front_area(nt, 0.0), back_area(nt, 0.0);
   double reflected = 0.0;
-  for (size_t i = 0; i < n; ++i) {
-    uint32_t t = p.triangle[i];
-    Rgb power = radiosity[i] * p.area_m2[i];
+  for (size_t e = 0; e < ne; ++e) {
+    const size_t i = e / K;
+    const uint32_t t = p.triangle[i];
+    const float area = p.element_area_m2[e];
+    Rgb power = radiosity[e] * area;
     if (p.back_side[i]) {
       solution.radiosity_back[t] += power;
-      back_area[t] += p.area_m2[i];
+      back_area[t] += area;
     } else {
       solution.radiosity[t] += power;
-      front_area[t] += p.area_m2[i];
+      front_area[t] += area;
     }
-    reflected += double(luminance(radiosity[i] - p.emitted_radiosity[i])) * p.area_m2[i];
+    reflected += double(luminance(radiosity[e] - p.emitted_radiosity[i])) * area;
   }
   for (size_t t = 0; t < nt; ++t) {
     const Material& m = scene.material_of(t);

@@ -12,8 +12,14 @@
 // unoccluded factor there is Lambert's exact polygon form factor of the shooter (clipped to x's
 // horizon), scaled by the ΔF-weighted visible fraction of the same rays.
 //
+// Patches shoot, elements receive (Cohen et al. 1986 substructuring): each patch holds 4^L
+// sub-triangle elements (element_level L), each with its own radiosity and unshot radiosity, and a
+// shooter's samples are drawn by its elements' unshot power (the derivation is at ShotContext in
+// the .cpp). A patch that kept one unshot radiosity shot light received on a small hidden spot
+// (a ceiling 2 cm above a lamp) from points spread over its whole area, letting it escape.
+//
 // Output: RadiositySolution keeps one radiosity per input triangle and side, the area-weighted mean
-// of its patches (exactly power-preserving: B·A of a triangle = Σ of its patches' B·A), so the
+// of its patches' elements (exactly power-preserving: B·A of a triangle = Σ of its patches' B·A), so the
 // shared per-triangle contract stays unchanged. To display the patches themselves, the app
 // solves on subdivide_scene(scene, area) instead (then every patch is a triangle of that scene).
 #pragma once
@@ -35,9 +41,21 @@ struct ProgressiveOptions {
   float threshold = 1e-3f;
   // Hard cap on shots (0: none beyond the threshold; progressive converges, so this is a guard).
   size_t max_shots = 0;
-  // Wallace samples on the shooter per receiver point (clamped to [1, 64]).
+  // Wallace samples on the shooter per receiving point of a patch near the shooter; a patch
+  // farther away (see element_near_factor) splits them over its elements, at least 1 each
+  // (clamped to [1, 64]).
   int shooter_samples = 16;
-  // Points per receiver patch at which the form factor is evaluated (1: the centroid; more:
+  // Receiving elements per patch: 4^element_level sub-triangles (regular midpoint subdivision),
+  // each with its own radiosity and unshot radiosity (Cohen et al. 1986 substructuring); the patch
+  // shoots from points drawn by its elements' unshot power. 0: the patch is its only element.
+  // Clamped to [0, 3].
+  int element_level = 2;
+  // Receiving patches whose centroid is nearer the shooter's than element_near_factor × (the two
+  // bounding radii summed) give every element point all shooter_samples; farther ones split them.
+  // Measured: 1 leaves the furnace test at 1.17% (over its 1%), 3 passes it; the near-contact room
+  // is fixed by either (floor −4.6%, walls −3.4% / −5.3% against the path tracer).
+  float element_near_factor = 3.0f;
+  // Points per receiving element at which the form factor is evaluated (1: the centroid; more:
   // stratified points, averaged). Clamped to [1, 16].
   int receiver_samples = 1;
   // Use Lambert's exact unoccluded form factor when a receiver point is within near_factor × the

@@ -305,3 +305,26 @@ void expect_surface_means_near(const Scene& scene, const PathTracedMeans& refere
 }
 
 }  // namespace facerad::test
+
+namespace facerad::test {
+
+Scene near_contact_lamp_room(float gap_m, int room_subdivisions) {
+  Scene scene;
+  scene.path = "generated:near-contact-lamp-room";
+  const uint32_t wall = add_material(scene, "wall", Rgb::Constant(0.5f), Rgb::Zero());
+  const uint32_t lamp = add_material(scene, "lamp", Rgb::Zero(), Rgb::Constant(1.0f));
+  const float x = 4.0f, y = 4.0f, z = 3.0f;
+  const int n = room_subdivisions;
+  add_quad(scene, "floor", {0, 0, 0}, {x, 0, 0}, {x, y, 0}, {0, y, 0}, wall, n);
+  add_quad(scene, "ceiling", {0, 0, z}, {0, y, z}, {x, y, z}, {x, 0, z}, wall, n);
+  add_quad(scene, "x-", {0, 0, 0}, {0, y, 0}, {0, y, z}, {0, 0, z}, wall, n);
+  add_quad(scene, "x+", {x, 0, 0}, {x, 0, z}, {x, y, z}, {x, y, 0}, wall, n);
+  add_quad(scene, "y-", {0, 0, 0}, {0, 0, z}, {x, 0, z}, {x, 0, 0}, wall, n);
+  add_quad(scene, "y+", {0, y, 0}, {x, y, 0}, {x, y, z}, {0, y, z}, wall, n);
+  const float h = z - gap_m;
+  // Counter-clockwise seen from above: the lamp faces +z, toward the ceiling.
+  add_quad(scene, "lamp", {1.8f, 1.8f, h}, {2.2f, 1.8f, h}, {2.2f, 2.2f, h}, {1.8f, 2.2f, h}, lamp, 1);
+  return scene;
+}
+
+}  // namespace facerad::test

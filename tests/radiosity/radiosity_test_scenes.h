@@ -97,3 +97,14 @@ void expect_surface_means_near(const Scene& scene, const PathTracedMeans& refere
                                double tolerance, const char* method);
 
 }  // namespace facerad::test
+
+namespace facerad::test {
+
+// The near-contact lamp room: a closed 4 × 4 × 3 m room ([0,4]² × [0,3], objects 0..5 floor,
+// ceiling, x-, x+, y-, y+, fronts facing in, each an n × n grid of one material of ρ = 0.5) with
+// a BLACK 0.4 × 0.4 m lamp (object 6, Le = 1) centred under the ceiling, facing UP, `gap_m` below
+// it. The lamp lights a bright spot on the ceiling right above itself, which it then hides from
+// the room: the case where a patch's received light is concentrated where the room cannot see.
+Scene near_contact_lamp_room(float gap_m, int room_subdivisions = 1);
+
+}  // namespace facerad::test
