@@ -37,12 +37,13 @@ inline double point_polygon_form_factor(const Vec3d& x, const Vec3d& n, const Ve
 // the 3-point rule (exact for quadratics) errs by O((D/δ)³) of the local value; T is split into
 // its 4 midpoint children otherwise. Sub-triangles near the set have D ~ κ·dist, so the leaves
 // form dyadic shells around it: about 2·L/(κ²·h) leaves for a receiver of size L a height h
-// from a source edge (L = 5 cm, h = 1 mm, κ = 1: ~100 leaves, 300 evaluations), and a single one
+// from a source edge (L = 5 cm, h = 1 mm, κ = 1: ~100 leaves, 300 evaluations; fewer at the default κ = 4), and a single one
 // (the old rule) wherever the source is farther than the receiver's size. max_depth caps the
 // recursion where δ → 0 (a receiver touching the source: a shared edge), at 4^depth leaves at most.
 struct AdaptiveQuadrature {
-  double refine_ratio = 1.0;  // κ: a sub-triangle is a leaf once its diameter ≤ κ × its distance δ
-  int max_depth = 7;
+  // The defaults are make_link's near-link rule (measurements in vector_transfer.cpp).
+  double refine_ratio = 4.0;  // κ: a sub-triangle is a leaf once its diameter ≤ κ × its distance δ
+  int max_depth = 4;
 };
 
 Vec3d triangle_mean_vector_form_factor(const std::array<Vec3d, 3>& receiver, const Vec3d* polygon, int count,

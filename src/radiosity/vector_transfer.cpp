@@ -12,13 +12,16 @@ namespace facerad {
 namespace {
 
 // The near-link receiver quadrature (form_factor.h, triangle_mean_vector_form_factor): leaves
-// once a sub-triangle's diameter is at most twice its distance from the source's edges, at most
-// 6 levels deep. Measured on 5 cm triangles 1 mm apart (test_form_factor_near.cpp), against a
-// 1M-point brute force: κ = 2, depth 5: 8e-5 relative, ~1300 evaluations; depth 7: 1e-5, ~3900;
-// κ = 0.5 costs 3× for the same error; the fixed 3-point rule: +23% right above, +98% half
-// overlapping. Depth 6 leaves a 5 cm receiver's finest cells at 0.8 mm, the hospital's gap.
-// Far links (distance ≥ 2× the receiver's size) stay a single leaf: the old 3-point rule.
-constexpr AdaptiveQuadrature kNearLinkQuadrature{2.0, 6};
+// once a sub-triangle's diameter is at most 4× its distance from the source's edges, at most 4
+// levels deep (≤ 256 leaves). Measured on 5 cm triangles 1 mm apart (test_form_factor_near.cpp),
+// against a 1M-point brute force: κ 4, depth 4: ≤ 0.16% error, 70-590 evaluations; depth 5:
+// 8e-5, up to 1600; κ 2, depth 6: 1e-6, up to 4200; the fixed 3-point rule: +23% right above,
+// +98% half overlapping. The cost is the depth: receivers touching the source's edge (every
+// shared edge of a room's corners) always go to the maximum depth. Cornell box (bench_fcr
+// --scene, ε 2e-4), CPU seconds against the 3-point rule in the same session: depth 6 (κ 2)
+// +60..80%, depth 5 (κ 4) +40..50%, depth 4 (κ 4) +18..26%, so depth 4. Far links (distance
+// ≥ the receiver's size / 4) stay a single leaf: the old 3-point rule.
+constexpr AdaptiveQuadrature kNearLinkQuadrature{};  // κ 4, depth 4: the defaults
 
 }  // namespace
 

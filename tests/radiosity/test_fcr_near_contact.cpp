@@ -166,9 +166,10 @@ TEST(FcrNearContact, RoomMatchesThePathTracerAndTheLambertBound) {
 // of 1 + δ per transfer makes the loop gain ρ(1 + δ) per bounce, divergent once ρ(1 + δ) > 1.
 // Cause 1 (fixed): the kPolygon links' 3-point receiver mean. Measured per link against a fine
 // quadrature: lamp up → ceiling delivered 1.7287 W instead of 1.4400 (+20%) at uniform B = 1.
-// The adaptive near-link quadrature (form_factor.h) gives 1.4392 (−0.05%), and then
-//   ρ 0.5: lamp up +12.9%, ceiling +0.85% (46k links); ρ 0.8: +67.9%, +5.8% (183k links);
-//   ρ 0.9: converges now (394k links), but lamp up +121%, ceiling +10.9%.
+// The adaptive near-link quadrature (form_factor.h) gives 1.4392 (−0.05%, at κ 2 / depth 6), and
+// with make_link's κ 4 / depth 4: ρ 0.5: lamp up +13.1%, ceiling +0.90% (46k links);
+//   ρ 0.9: converges now (428k links), but lamp up +113%, ceiling +11.1%, reflected +6.3%
+//   (ρ 0.8 at κ 2 / depth 6: +67.9%, +5.8%, 183k links: unchanged, it is cause 2).
 // Cause 2 (open): coarse ceiling receivers linked to the floor and walls spread the room's light
 // uniformly, also onto their part hidden above the lamp (V is the receiver's mean). Measured at
 // ρ 0.5: the ceiling leaves above the lamp get E = 1.13 from the room through such ancestor links
