@@ -21,7 +21,14 @@ namespace {
 // --scene, ε 2e-4), CPU seconds against the 3-point rule in the same session: depth 6 (κ 2)
 // +60..80%, depth 5 (κ 4) +40..50%, depth 4 (κ 4) +18..26%, so depth 4. Far links (distance
 // ≥ the receiver's size / 4) stay a single leaf: the old 3-point rule.
-constexpr AdaptiveQuadrature kNearLinkQuadrature{};  // κ 4, depth 4: the defaults
+//
+// NOT ACTIVE YET: depth 0 (one leaf: exactly the old 3-point rule). With depth 4 the furnace with a
+// lamp 1 mm under its ceiling loses most of its excess (test_fcr_near_contact.cpp) but the MGF
+// classroom's walls go from −1.7% to −7.6% against the path tracer (wit; tafelbladwit +1.8% →
+// −4.8%, lichtgrijsgroenbruin +4.3% → +0.3%) and MgfCompare.Classroom fails: the 3-point rule's
+// excess up-light at the lamps (2 cm under their housings) was hiding a loss elsewhere. Switch
+// to AdaptiveQuadrature{} (κ 4, depth 4) once that loss is found.
+constexpr AdaptiveQuadrature kNearLinkQuadrature{4.0, 0};
 
 }  // namespace
 
@@ -74,7 +81,8 @@ Link make_link(const ElementHierarchy& h, uint32_t source, uint32_t receiver, fl
       const int count = clip_polygon_to_halfspace(polygon, 3, receiver_normal.cast<double>(), receiver_point, clipped);
       if (count < 3) return link;  // zero vector: nothing of the source is in front of the receiver
       // The receiver's mean, adaptively where the source is near (form_factor.h): a fixed 3-point
-      // rule created light between sheets in near contact (test_fcr_near_contact.cpp).
+      // rule creates light between sheets in near contact (test_fcr_near_contact.cpp; see
+      // kNearLinkQuadrature for why it is still the rule in use).
       const std::array<Vec3d, 3> corners = {h.corners[receiver][0].cast<double>(), h.corners[receiver][1].cast<double>(),
                                             h.corners[receiver][2].cast<double>()};
       mean = triangle_mean_vector_form_factor(corners, clipped, count, sn, in_plane, kNearLinkQuadrature);

@@ -164,10 +164,11 @@ TEST(FcrNearContact, RoomMatchesThePathTracerAndTheLambertBound) {
 //   ρ 0.9: the Jacobi solve diverges and the refinement runs out of memory (24 GB, OOM-killed).
 // The sheet and the ceiling patch above it see each other with F ≈ 1 both ways; an overestimate
 // of 1 + δ per transfer makes the loop gain ρ(1 + δ) per bounce, divergent once ρ(1 + δ) > 1.
-// Cause 1 (fixed): the kPolygon links' 3-point receiver mean. Measured per link against a fine
+// Cause 1 (fix written, not active: vector_transfer.cpp, kNearLinkQuadrature depth 0, because it
+// turns MgfCompare.Classroom red): the kPolygon links' 3-point receiver mean. Measured per link against a fine
 // quadrature: lamp up → ceiling delivered 1.7287 W instead of 1.4400 (+20%) at uniform B = 1.
 // The adaptive near-link quadrature (form_factor.h) gives 1.4392 (−0.05%, at κ 2 / depth 6), and
-// with make_link's κ 4 / depth 4: ρ 0.5: lamp up +13.1%, ceiling +0.90% (46k links);
+// with κ 4 / depth 4 in make_link: ρ 0.5: lamp up +13.1%, ceiling +0.90% (46k links);
 //   ρ 0.9: converges now (428k links), but lamp up +113%, ceiling +11.1%, reflected +6.3%
 //   (ρ 0.8 at κ 2 / depth 6: +67.9%, +5.8%, 183k links: unchanged, it is cause 2).
 // Cause 2 (open): coarse ceiling receivers linked to the floor and walls spread the room's light
