@@ -56,6 +56,7 @@ struct RenderSettings {
   float mesh_area = -1.0f;
   float threshold = 1e-3f;
   int shooter_samples = 8;
+  int element_level = ProgressiveOptions{}.element_level;  // receiving elements per patch: 4^level
   int display_spp = 4;
   // Radiosity display (fcr): mode ("": gather), stratified pixel samples (0: --display-spp),
   // visibility rays per link per sample, smooth crease angle, AOV layers and the cluster AOV's K.
@@ -144,6 +145,7 @@ MethodResult render_progressive(const RenderInputs& in) {
   ProgressiveOptions options;
   options.threshold = s.threshold;
   options.shooter_samples = s.shooter_samples;
+  options.element_level = s.element_level;
   options.seed = s.seed;
   RadiositySolution solution = solve_progressive_radiosity(*scene, *rays, options);
   out.phase_seconds.insert(out.phase_seconds.end(), solution.stats.phase_seconds.begin(),
@@ -159,6 +161,7 @@ MethodResult render_progressive(const RenderInputs& in) {
   std::snprintf(threshold_text, sizeof threshold_text, "%g", options.threshold);
   out.metadata = {{"facerad:mesh_area", area_text},
                   {"facerad:threshold", threshold_text},
+                  {"facerad:element_level", std::to_string(options.element_level)},
                   {"facerad:patches", std::to_string(solution.stats.elements)},
                   {"facerad:shots", std::to_string(solution.stats.links)},
                   {"facerad:rays", std::to_string(solution.stats.rays)},
@@ -472,6 +475,12 @@ void setup_render(CLI::App& sub) {
       ->capture_default_str();
   sub.add_option("--shooter-samples", settings->shooter_samples, "Progressive: form-factor samples on each shooter")
       ->check(CLI::Range(1, 64))
+      ->capture_default_str();
+  sub.add_option("--element-level", settings->element_level,
+                 "Progressive: each patch receives on 4^L sub-triangle elements and shoots by their unshot power "
+                 "(Cohen et al. 1986 substructuring); 0 = one radiosity per patch, ~5x faster on the Cornell box "
+                 "but lets light out of near-contact gaps")
+      ->check(CLI::Range(0, 3))
       ->capture_default_str();
   sub.add_option("--display-spp", settings->display_spp, "Radiosity display: camera samples per pixel")
       ->check(CLI::Range(1, 4096))
