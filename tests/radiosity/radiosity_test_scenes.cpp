@@ -308,23 +308,89 @@ void expect_surface_means_near(const Scene& scene, const PathTracedMeans& refere
 
 namespace facerad::test {
 
+void add_closed_room(Scene& scene, uint32_t material, int n) {
+  const float x = kClosedRoomX, y = kClosedRoomY, z = kClosedRoomZ;
+  add_quad(scene, "floor", {0, 0, 0}, {x, 0, 0}, {x, y, 0}, {0, y, 0}, material, n);
+  add_quad(scene, "ceiling", {0, 0, z}, {0, y, z}, {x, y, z}, {x, 0, z}, material, n);
+  add_quad(scene, "x-", {0, 0, 0}, {0, y, 0}, {0, y, z}, {0, 0, z}, material, n);
+  add_quad(scene, "x+", {x, 0, 0}, {x, 0, z}, {x, y, z}, {x, y, 0}, material, n);
+  add_quad(scene, "y-", {0, 0, 0}, {0, 0, z}, {x, 0, z}, {x, 0, 0}, material, n);
+  add_quad(scene, "y+", {0, y, 0}, {x, y, 0}, {x, y, z}, {0, y, z}, material, n);
+}
+
 Scene near_contact_lamp_room(float gap_m, int room_subdivisions) {
   Scene scene;
   scene.path = "generated:near-contact-lamp-room";
   const uint32_t wall = add_material(scene, "wall", Rgb::Constant(0.5f), Rgb::Zero());
   const uint32_t lamp = add_material(scene, "lamp", Rgb::Zero(), Rgb::Constant(1.0f));
-  const float x = 4.0f, y = 4.0f, z = 3.0f;
-  const int n = room_subdivisions;
-  add_quad(scene, "floor", {0, 0, 0}, {x, 0, 0}, {x, y, 0}, {0, y, 0}, wall, n);
-  add_quad(scene, "ceiling", {0, 0, z}, {0, y, z}, {x, y, z}, {x, 0, z}, wall, n);
-  add_quad(scene, "x-", {0, 0, 0}, {0, y, 0}, {0, y, z}, {0, 0, z}, wall, n);
-  add_quad(scene, "x+", {x, 0, 0}, {x, 0, z}, {x, y, z}, {x, y, 0}, wall, n);
-  add_quad(scene, "y-", {0, 0, 0}, {0, 0, z}, {x, 0, z}, {x, 0, 0}, wall, n);
-  add_quad(scene, "y+", {0, y, 0}, {x, y, 0}, {x, y, z}, {0, y, z}, wall, n);
-  const float h = z - gap_m;
+  add_closed_room(scene, wall, room_subdivisions);
+  const float h = kClosedRoomZ - gap_m;
   // Counter-clockwise seen from above: the lamp faces +z, toward the ceiling.
   add_quad(scene, "lamp", {1.8f, 1.8f, h}, {2.2f, 1.8f, h}, {2.2f, 2.2f, h}, {1.8f, 2.2f, h}, lamp, 1);
   return scene;
+}
+
+namespace {
+
+// Point-to-parallel-rectangle form factor, the point at height h above one corner of an a × b
+// rectangle (Howell's catalogue B-3): F = (1/2π)[A/√(1+A²) atan(B/√(1+A²)) + B/√(1+B²) atan(A/√(1+B²))],
+// A = a/h, B = b/h.
+double corner_form_factor(double a, double b, double h) {
+  const double A = a / h, B = b / h, sa = std::sqrt(1 + A * A), sb = std::sqrt(1 + B * B);
+  return (A / sa * std::atan(B / sa) + B / sb * std::atan(A / sb)) / (2 * kPiD);
+}
+
+// F from the ceiling point (px, py) to the lamp square [lo, hi]² a height h below it: signed
+// corner rectangles (inclusion–exclusion).
+double lamp_form_factor(double px, double py, double lo, double hi, double h) {
+  auto corner = [&](double u, double v) {
+    return (u >= 0 ? 1 : -1) * (v >= 0 ? 1 : -1) * corner_form_factor(std::abs(u), std::abs(v), h);
+  };
+  return corner(hi - px, hi - py) - corner(lo - px, hi - py) - corner(hi - px, lo - py) + corner(lo - px, lo - py);
+}
+
+}  // namespace
+
+NearContactLambertBounds near_contact_lambert_bounds(double gap_m) {
+  // ∫F and ∫F² over the ceiling: 2.5 mm cells over [1.5, 2.5]² (at a 2 cm gap F falls from 1 to 0
+  // over ~4 cm at the lamp's edge), 2 cm cells elsewhere (F < 1e-4 there, F² negligible).
+  double sum_f = 0, sum_f2 = 0;
+  for (int pass = 0; pass < 2; ++pass) {
+    const double lo = pass == 0 ? 1.5 : 0.0, hi = pass == 0 ? 2.5 : 4.0;
+    const int n = pass == 0 ? 400 : 200;
+    const double cell = (hi - lo) / n;
+    for (int i = 0; i < n; ++i)
+      for (int j = 0; j < n; ++j) {
+        const double px = lo + (i + 0.5) * cell, py = lo + (j + 0.5) * cell;
+        if (pass == 1 && px > 1.5 && px < 2.5 && py > 1.5 && py < 2.5) continue;
+        const double f = lamp_form_factor(px, py, 1.8, 2.2, gap_m);
+        sum_f += f * cell * cell;
+        sum_f2 += f * f * cell * cell;
+      }
+  }
+  const double rho = 0.5, lamp_area = 0.16, emitted = kPiD * lamp_area;
+  const double escaping = rho * kPiD * (sum_f - sum_f2);
+  return {rho * kPiD * sum_f / emitted, (rho * kPiD * sum_f + escaping) / emitted, escaping / emitted,
+          sum_f / lamp_area, sum_f2 / sum_f};
+}
+
+RoomVsPathTracer near_contact_room_vs_path_tracer(const Scene& scene, const RayScene& rays, const std::vector<Rgb>& got,
+                                                  size_t points_per_object, const char* method) {
+  const PathTracedMeans reference = object_mean_radiance_path_traced(scene, rays, points_per_object, 3);
+  RoomVsPathTracer r{};
+  r.floor = got[0][0], r.floor_pt = reference.mean[0][0], r.floor_se = reference.standard_error[0][0];
+  double walls_var = 0;
+  for (int o = 2; o < 6; ++o) {
+    r.walls_pt += 0.25 * reference.mean[o][0];
+    walls_var += 0.0625 * reference.standard_error[o][0] * reference.standard_error[o][0];
+    r.walls += 0.25 * got[o][0];  // the four walls have equal areas
+  }
+  r.walls_se = std::sqrt(walls_var);
+  std::printf("floor: %s %.4g, path traced %.4g ± %.2g (%+.1f%%)\n", method, r.floor, r.floor_pt, r.floor_se,
+              100 * (r.floor / r.floor_pt - 1));
+  std::printf("walls: %s %.4g, path traced %.4g ± %.2g (%+.1f%%)\n", method, r.walls, r.walls_pt, r.walls_se,
+              100 * (r.walls / r.walls_pt - 1));
+  return r;
 }
 
 }  // namespace facerad::test

@@ -100,11 +100,36 @@ void expect_surface_means_near(const Scene& scene, const PathTracedMeans& refere
 
 namespace facerad::test {
 
-// The near-contact lamp room: a closed 4 × 4 × 3 m room ([0,4]² × [0,3], objects 0..5 floor,
-// ceiling, x-, x+, y-, y+, fronts facing in, each an n × n grid of one material of ρ = 0.5) with
-// a BLACK 0.4 × 0.4 m lamp (object 6, Le = 1) centred under the ceiling, facing UP, `gap_m` below
-// it. The lamp lights a bright spot on the ceiling right above itself, which it then hides from
-// the room: the case where a patch's received light is concentrated where the room cannot see.
+// The closed room [0, 4] × [0, 4] × [0, 3] m, fronts facing in (objects floor, ceiling, x-, x+,
+// y-, y+, in that order), each an n × n grid of `material`.
+constexpr float kClosedRoomX = 4, kClosedRoomY = 4, kClosedRoomZ = 3;
+void add_closed_room(Scene& scene, uint32_t material, int n);
+
+// The near-contact lamp room: the closed room above (ρ = 0.5 everywhere) with a BLACK 0.4 × 0.4 m
+// lamp (object 6, Le = 1, [1.8, 2.2]²) centred under the ceiling, facing UP, `gap_m` below it.
+// The lamp lights a bright spot on the ceiling right above itself, which it then hides from the
+// room: the case where a patch's received light is concentrated where the room cannot see.
 Scene near_contact_lamp_room(float gap_m, int room_subdivisions = 1);
+
+// Semi-analytic bounds for that room (Lambert): the ceiling's irradiance from the lamp is
+// E(x) = π·L·F(x → lamp), its first-bounce radiosity ρE(x), and the share F(x → lamp) of that falls
+// back onto the black lamp, so the first bounce sends P_esc = ρπL(∫F − ∫F²) past the lamp into the
+// room. The room reflects a share ρ of what arrives per bounce and the lamp absorbs some, so the
+// total reflected power is at most ρπL∫F + P_esc·(ρ + ρ² + ...) = ρπL∫F + P_esc at ρ = ½.
+// Fractions of the emitted power πL·A_lamp; lamp_share_of_ceiling = ∫F / A_lamp (≈ 1: a check of
+// the quadrature, since ∫F = A_lamp·F(lamp → ceiling)); spot_return = ∫F² / ∫F.
+struct NearContactLambertBounds {
+  double first_bounce, upper, escaping, lamp_share_of_ceiling, spot_return;
+};
+NearContactLambertBounds near_contact_lambert_bounds(double gap_m);
+
+// The room's floor (object 0) and its four walls pooled (objects 2-5, equal areas) against the
+// path tracer at `points_per_object` points per object: the light reaches them only off the small
+// bright spot, so each path-traced point is noisy and the standard errors matter. Prints both.
+struct RoomVsPathTracer {
+  double floor, floor_pt, floor_se, walls, walls_pt, walls_se;
+};
+RoomVsPathTracer near_contact_room_vs_path_tracer(const Scene& scene, const RayScene& rays, const std::vector<Rgb>& got,
+                                                  size_t points_per_object, const char* method);
 
 }  // namespace facerad::test

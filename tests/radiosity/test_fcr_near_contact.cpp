@@ -23,51 +23,8 @@
 namespace facerad::test {
 namespace {
 
-// The closed room [0, 4] × [0, 4] × [0, 3] m, walls facing in (objects floor, ceiling, x-,
-// x+, y-, y+, in that order), each an n × n grid of `material`.
-constexpr float kRoomX = 4, kRoomY = 4, kRoomZ = 3;
-void add_room(Scene& scene, uint32_t material, int n) {
-  const float x = kRoomX, y = kRoomY, z = kRoomZ;
-  add_quad(scene, "floor", {0, 0, 0}, {x, 0, 0}, {x, y, 0}, {0, y, 0}, material, n);
-  add_quad(scene, "ceiling", {0, 0, z}, {0, y, z}, {x, y, z}, {x, 0, z}, material, n);
-  add_quad(scene, "x-", {0, 0, 0}, {0, y, 0}, {0, y, z}, {0, 0, z}, material, n);
-  add_quad(scene, "x+", {x, 0, 0}, {x, 0, z}, {x, y, z}, {x, y, 0}, material, n);
-  add_quad(scene, "y-", {0, 0, 0}, {0, 0, z}, {x, 0, z}, {x, 0, 0}, material, n);
-  add_quad(scene, "y+", {0, y, 0}, {x, y, 0}, {x, y, z}, {0, y, z}, material, n);
-}
-
-// The 4 × 4 × 3 m room (ρ = 0.5 everywhere, objects floor, ceiling, x-, x+, y-, y+) with a black
-// 0.4 × 0.4 m lamp (Le = 1) facing +z `gap` below the ceiling's centre (object 6).
-Scene near_contact_room(float gap) {
-  Scene scene;
-  const uint32_t wall = add_material(scene, "wall", Rgb::Constant(0.5f), Rgb::Zero());
-  const uint32_t lamp = add_material(scene, "lamp", Rgb::Zero(), Rgb::Constant(1.0f));
-  const float z = kRoomZ;
-  add_room(scene, wall, 1);
-  add_quad(scene, "lamp", {1.8f, 1.8f, z - gap}, {2.2f, 1.8f, z - gap}, {2.2f, 2.2f, z - gap},
-           {1.8f, 2.2f, z - gap}, lamp, 1);  // counter-clockwise from above: faces +z
-  return scene;
-}
-
-// Point-to-parallel-rectangle form factor, the point at height h above one corner of an a × b
-// rectangle (Howell's catalogue B-3): F = (1/2π)[A/√(1+A²) atan(B/√(1+A²)) + B/√(1+B²) atan(A/√(1+B²))],
-// A = a/h, B = b/h.
-double corner_form_factor(double a, double b, double h) {
-  const double A = a / h, B = b / h, sa = std::sqrt(1 + A * A), sb = std::sqrt(1 + B * B);
-  return (A / sa * std::atan(B / sa) + B / sb * std::atan(A / sb)) / (2 * kPiD);
-}
-
-// F from the ceiling point (px, py) to the lamp square [lo, hi]² a height h below it: signed
-// corner rectangles (inclusion–exclusion).
-double lamp_form_factor(double px, double py, double lo, double hi, double h) {
-  auto corner = [&](double u, double v) {
-    return (u >= 0 ? 1 : -1) * (v >= 0 ? 1 : -1) * corner_form_factor(std::abs(u), std::abs(v), h);
-  };
-  return corner(hi - px, hi - py) - corner(lo - px, hi - py) - corner(hi - px, lo - py) + corner(lo - px, lo - py);
-}
-
 TEST(FcrNearContact, LampFacingTheCeilingFromTwoCentimetresLightsTheRoom) {
-  const Scene scene = near_contact_room(0.02f);
+  const Scene scene = near_contact_lamp_room(0.02f);
   ASSERT_GT(scene.mesh.normal(scene.mesh.triangle_count() - 1).z(), 0.99f);
   RadiosityStats stats;
   const std::vector<Rgb> mean = fcr_object_means(scene, 1e-3, &stats);
@@ -89,30 +46,12 @@ TEST(FcrNearContact, LampFacingTheCeilingFromTwoCentimetresLightsTheRoom) {
 // stay below that bound (0.87 with area-uniform points at these settings) and above the first
 // bounce alone. Then, per surface, against the path tracer.
 TEST(FcrNearContact, RoomMatchesThePathTracerAndTheLambertBound) {
-  const Scene scene = near_contact_room(0.02f);
-  // ∫F and ∫F² over the ceiling: 2.5 mm cells over [1.5, 2.5]² (F falls from 1 to 0 over ~4 cm
-  // at the lamp's edge), 2 cm cells elsewhere (F < 1e-4 there, F² negligible).
-  double sum_f = 0, sum_f2 = 0;
-  for (int pass = 0; pass < 2; ++pass) {
-    const double lo = pass == 0 ? 1.5 : 0.0, hi = pass == 0 ? 2.5 : 4.0;
-    const int n = pass == 0 ? 400 : 200;
-    const double cell = (hi - lo) / n;
-    for (int i = 0; i < n; ++i)
-      for (int j = 0; j < n; ++j) {
-        const double px = lo + (i + 0.5) * cell, py = lo + (j + 0.5) * cell;
-        if (pass == 1 && px > 1.5 && px < 2.5 && py > 1.5 && py < 2.5) continue;
-        const double f = lamp_form_factor(px, py, 1.8, 2.2, 0.02);
-        sum_f += f * cell * cell;
-        sum_f2 += f * f * cell * cell;
-      }
-  }
-  const double rho = 0.5, lamp_area = 0.16, emitted = kPiD * lamp_area;
+  const Scene scene = near_contact_lamp_room(0.02f);
+  const NearContactLambertBounds bounds = near_contact_lambert_bounds(0.02);
   // ∫F = A_lamp·F(lamp → ceiling) ≤ A_lamp: a check of the quadrature (0.99992 measured).
-  EXPECT_NEAR(sum_f / lamp_area, 1.0, 1e-3);
-  const double escaping = rho * kPiD * (sum_f - sum_f2);
-  const double bound = rho * kPiD * sum_f + escaping;
+  EXPECT_NEAR(bounds.lamp_share_of_ceiling, 1.0, 1e-3);
   std::printf("Lambert: the spot returns %.4f of its light; escaping %.4f of the emitted; reflected <= %.4f\n",
-              sum_f2 / sum_f, escaping / emitted, bound / emitted);
+              bounds.spot_return, bounds.escaping, bounds.upper);
 
   // fcr at ε = 3e-4 with sub-triangles down to 1e-6 of the scene's area (the 1e-5 default stops
   // at 6 cm sub-triangles, coarser than the 4 cm over which the spot falls off at the lamp's
@@ -124,33 +63,21 @@ TEST(FcrNearContact, RoomMatchesThePathTracerAndTheLambertBound) {
   options.min_element_area_fraction = 1e-6;
   const RadiositySolution solution = solve_face_cluster_radiosity(scene, tree, rays, options);
   const std::vector<Rgb> fcr = object_mean_radiance(scene, solution);
-  const double reflected = solution.stats.reflected_power;
-  std::printf("fcr: reflected %.4f of the emitted, %zu links\n", reflected / emitted, solution.stats.links);
+  const double reflected = solution.stats.reflected_power / solution.stats.emitted_power;
+  std::printf("fcr: reflected %.4f of the emitted, %zu links\n", reflected, solution.stats.links);
   // 1% either way: fcr's own error, its excess in the room (walls +5%, below) is 0.3% of the
   // emitted power here (measured: reflected 0.5734 against the bound's 0.5706).
-  EXPECT_GT(reflected, rho * kPiD * sum_f * 0.99);  // the first bounce alone
-  EXPECT_LT(reflected, bound * 1.01);
+  EXPECT_GT(reflected, bounds.first_bounce * 0.99);  // the first bounce alone
+  EXPECT_LT(reflected, bounds.upper * 1.01);
 
   // The path tracer: 10^6 points per object; the floor's mean has a standard error of 3.6%, the
   // four walls' pooled mean 1.8% (the light reaches them only off the small bright spot).
-  const PathTracedMeans reference = object_mean_radiance_path_traced(scene, rays, 1000000, 3);
-  const double floor_pt = reference.mean[0][0], floor_se = reference.standard_error[0][0];
-  double walls_pt = 0, walls_var = 0, walls_fcr = 0;
-  for (int o = 2; o < 6; ++o) {
-    walls_pt += 0.25 * reference.mean[o][0];
-    walls_var += 0.0625 * reference.standard_error[o][0] * reference.standard_error[o][0];
-    walls_fcr += 0.25 * fcr[o][0];  // the four walls have equal areas
-  }
-  const double walls_se = std::sqrt(walls_var);
-  std::printf("floor: fcr %.4g, path traced %.4g ± %.2g (%+.1f%%)\n", fcr[0][0], floor_pt, floor_se,
-              100 * (fcr[0][0] / floor_pt - 1));
-  std::printf("walls: fcr %.4g, path traced %.4g ± %.2g (%+.1f%%)\n", walls_fcr, walls_pt, walls_se,
-              100 * (walls_fcr / walls_pt - 1));
+  const RoomVsPathTracer r = near_contact_room_vs_path_tracer(scene, rays, fcr, 1000000, "fcr");
   // Tolerances: 3 standard errors of the reference (the test cannot fail by the reference's
   // noise) plus 5% for fcr (measured +0.7% floor, +4.9% walls; at ε = 1e-4 +1%, −3%, so it
   // converges); area-uniform points give 7.0× and 4.7× at these settings.
-  EXPECT_NEAR(fcr[0][0] / floor_pt, 1.0, 0.05 + 3 * floor_se / floor_pt);
-  EXPECT_NEAR(walls_fcr / walls_pt, 1.0, 0.05 + 3 * walls_se / walls_pt);
+  EXPECT_NEAR(r.floor / r.floor_pt, 1.0, 0.05 + 3 * r.floor_se / r.floor_pt);
+  EXPECT_NEAR(r.walls / r.walls_pt, 1.0, 0.05 + 3 * r.walls_se / r.walls_pt);
 }
 
 // The MGF hospital's luminaires in a furnace: a lamp of two back-to-back one-sided sheets (the twin
@@ -181,8 +108,8 @@ TEST(FcrNearContact, DISABLED_TwoSidedLampOneMillimetreUnderTheCeilingOfAFurnace
   Scene scene;
   const float rho = 0.5f, le = 1.0f / kPi;
   const uint32_t m = add_material(scene, "furnace", Rgb::Constant(rho), Rgb::Constant(le));
-  const float z = kRoomZ, gap = 0.001f;
-  add_room(scene, m, 4);
+  const float z = kClosedRoomZ, gap = 0.001f;
+  add_closed_room(scene, m, 4);
   const float h = z - gap;
   add_quad(scene, "lamp up", {1.4f, 1.4f, h}, {2.6f, 1.4f, h}, {2.6f, 2.6f, h}, {1.4f, 2.6f, h}, m, 2);
   add_quad(scene, "lamp down", {1.4f, 1.4f, h}, {1.4f, 2.6f, h}, {2.6f, 2.6f, h}, {2.6f, 1.4f, h}, m, 2);

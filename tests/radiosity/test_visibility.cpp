@@ -129,8 +129,11 @@ TEST(Visibility, PowerSamplingFollowsTheChildrensPower) {
   ElementHierarchy h = build_element_hierarchy(scene, tree, options);
   uint32_t triangle = kInvalidIndex;
   for (uint32_t e = 0; e < h.element_count() && triangle == kInvalidIndex; ++e) {
-    if (h.kind[e] == ElementKind::kTriangle) triangle = e;
-    else if (h.can_split(e)) ASSERT_TRUE(h.materialize_children(e));
+    if (h.kind[e] == ElementKind::kTriangle) {
+      triangle = e;
+    } else if (h.can_split(e)) {
+      ASSERT_TRUE(h.materialize_children(e));
+    }
   }
   ASSERT_NE(triangle, kInvalidIndex);
   ASSERT_TRUE(h.materialize_children(triangle));
