@@ -459,6 +459,17 @@ ClusterTree contract_dual_graph(const TriangleMesh& mesh, const MeshTopology& to
   stats.initial_costs_cpu_seconds =
       process_cpu_seconds() - cpu_start - stats.dual_graph_cpu_seconds - stats.slots_cpu_seconds;
 
+  // Initialisation ends once the queue is built (either kind): its time and CPU, the queue's share
+  // of the CPU, and the clocks restart for the contraction.
+  auto end_init_phase = [&] {
+    stats.init_seconds = timer.seconds();
+    stats.init_cpu_seconds = process_cpu_seconds() - cpu_start;
+    stats.heap_build_cpu_seconds = stats.init_cpu_seconds - stats.dual_graph_cpu_seconds - stats.slots_cpu_seconds -
+                                   stats.initial_costs_cpu_seconds;
+    cpu_start = process_cpu_seconds();
+    timer.reset();
+  };
+
   if (options.heap == ClusterOptions::Heap::kLazy) {
     // Entries are lower bounds: every live edge has exactly one entry whose key equals its
     // `queued` value, and queued <= cost. A cost (or bound) that drops is pushed at once
@@ -476,12 +487,7 @@ ClusterTree contract_dual_graph(const TriangleMesh& mesh, const MeshTopology& to
       }
       stats.heap_pushes += m;
       stats.heap_peak_entries = 0;  // lazy: entries pushed beyond the sorted initial run
-      stats.init_seconds = timer.seconds();
-      stats.init_cpu_seconds = process_cpu_seconds() - cpu_start;
-      stats.heap_build_cpu_seconds = stats.init_cpu_seconds - stats.dual_graph_cpu_seconds - stats.slots_cpu_seconds -
-                                     stats.initial_costs_cpu_seconds;
-      cpu_start = process_cpu_seconds();
-      timer.reset();
+      end_init_phase();
       size_t live = m;
       // Deferring needs a lower bound, which needs Edir's weight to be non-negative.
       const bool defer = options.dir_bias >= 0.0;
@@ -567,12 +573,7 @@ ClusterTree contract_dual_graph(const TriangleMesh& mesh, const MeshTopology& to
       heap.assign(std::move(costs));
     }
     stats.heap_peak_entries = m;
-    stats.init_seconds = timer.seconds();
-    stats.init_cpu_seconds = process_cpu_seconds() - cpu_start;
-    stats.heap_build_cpu_seconds = stats.init_cpu_seconds - stats.dual_graph_cpu_seconds - stats.slots_cpu_seconds -
-                                   stats.initial_costs_cpu_seconds;
-    cpu_start = process_cpu_seconds();
-    timer.reset();
+    end_init_phase();
     auto on_new_cost = [&](uint32_t g, LiveEdge& ge, float cost, bool) {
       ge.cost = cost;
       heap.update(g, cost);
