@@ -145,34 +145,39 @@ uint32_t add_surface_mesh(Scene& scene, const std::string& name, const SurfaceMe
   return object;
 }
 
-Scene furnace_room_with_knot(float reflectance, float emission_radiance, int wall_subdivisions, size_t knot_triangles) {
+namespace {
+
+// The furnace cube scaled to a 4 m room of one material ("room"), with `tube` (about 1 m across)
+// centred in it as object "statue" of the same reflectance and emission, well clear of the walls.
+Scene furnace_room_with_tube(const char* path, float reflectance, float emission_radiance, int wall_subdivisions,
+                             const TubeKnotShape& tube, size_t tube_triangles) {
   Scene scene = furnace_cube(reflectance, emission_radiance, wall_subdivisions);
-  scene.path = "generated:furnace-room-with-knot";
+  scene.path = path;
   for (uint32_t t = 0; t < scene.mesh.triangle_count(); ++t) scene.mesh.material[t] = 0;
   scene.materials[0].name = "room";
-  // The cube is scaled to 4 m so the knot (about 1 m across) floats well clear of the walls.
   for (Vec3f& p : scene.mesh.positions) p *= 4.0f;
   const uint32_t statue = add_material(scene, "statue", Rgb::Constant(reflectance), Rgb::Constant(emission_radiance));
+  const std::array<int, 2> segments = tube_segments_for(tube, tube_triangles);
+  SurfaceMesh mesh = make_tube_knot(tube, segments[0], segments[1]);
+  scale_and_translate(mesh, Vec3f::Ones(), Vec3f(2.0f, 2.0f, 2.0f));
+  add_surface_mesh(scene, "statue", mesh, statue);
+  return scene;
+}
+
+}  // namespace
+
+Scene furnace_room_with_knot(float reflectance, float emission_radiance, int wall_subdivisions, size_t knot_triangles) {
   // The museum's trefoil scaled by 1.5: its strands come no closer than 0.32 m and bend with a
   // radius of at least 0.28 m (museum_scene.cpp), so the 0.105 m tube cannot touch itself.
   TubeKnotShape knot;
   knot.major_radius_m = 0.39f;
   knot.knot_radius_m = 0.195f;
   knot.tube_radius_m = 0.105f;
-  const std::array<int, 2> segments = tube_segments_for(knot, knot_triangles);
-  SurfaceMesh mesh = make_tube_knot(knot, segments[0], segments[1]);
-  scale_and_translate(mesh, Vec3f::Ones(), Vec3f(2.0f, 2.0f, 2.0f));
-  add_surface_mesh(scene, "statue", mesh, statue);
-  return scene;
+  return furnace_room_with_tube("generated:furnace-room-with-knot", reflectance, emission_radiance, wall_subdivisions,
+                                knot, knot_triangles);
 }
 
 Scene furnace_room_with_ring(float reflectance, float emission_radiance, int wall_subdivisions, size_t ring_triangles) {
-  Scene scene = furnace_cube(reflectance, emission_radiance, wall_subdivisions);
-  scene.path = "generated:furnace-room-with-ring";
-  for (uint32_t t = 0; t < scene.mesh.triangle_count(); ++t) scene.mesh.material[t] = 0;
-  scene.materials[0].name = "room";
-  for (Vec3f& p : scene.mesh.positions) p *= 4.0f;
-  const uint32_t statue = add_material(scene, "statue", Rgb::Constant(reflectance), Rgb::Constant(emission_radiance));
   TubeKnotShape ring;  // the museum's ring (museum_scene.cpp): (p, q) = (1, 0) is a torus
   ring.p = 1;
   ring.q = 0;
@@ -182,11 +187,8 @@ Scene furnace_room_with_ring(float reflectance, float emission_radiance, int wal
   ring.ripple_amplitude = 0.15f;  // nine ripples round the tube, two along it: concave valleys
   ring.ripple_t = 9;
   ring.ripple_v = 2;
-  const std::array<int, 2> segments = tube_segments_for(ring, ring_triangles);
-  SurfaceMesh mesh = make_tube_knot(ring, segments[0], segments[1]);
-  scale_and_translate(mesh, Vec3f::Ones(), Vec3f(2.0f, 2.0f, 2.0f));
-  add_surface_mesh(scene, "statue", mesh, statue);
-  return scene;
+  return furnace_room_with_tube("generated:furnace-room-with-ring", reflectance, emission_radiance, wall_subdivisions,
+                                ring, ring_triangles);
 }
 
 Scene cornell_box() { return load_scene(source_dir() / "scenes" / "cornell-box" / "cornell-box.json"); }
