@@ -504,6 +504,9 @@ ClusterTree contract_dual_graph(const TriangleMesh& mesh, const MeshTopology& to
       while (!heap.empty()) {
         const uint64_t top = heap.top();
         const uint32_t e = key_edge(top);
+        // The key after this one is the next top whenever this iteration pops or re-queues it
+        // (most do): start loading its edge now, a whole iteration before it is read.
+        if (const uint64_t next = heap.second(); next != BucketQueue::kNoKey) prefetch(&st.edges[key_edge(next)]);
         LiveEdge& le = st.edges[e];
         const float key = key_cost(top);
         if (!alive(le.cost) || key != le.queued) {  // dead, or superseded by a lower push
