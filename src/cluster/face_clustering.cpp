@@ -71,6 +71,13 @@ struct SlotFloor {
 };
 static_assert(sizeof(SlotFloor) == 40);
 
+// A live edge around a cluster being merged, as the walk of its adjacency list found it.
+struct Neighbour {
+  uint32_t edge;
+  uint32_t slot;  // the edge's other end
+  int side;       // which end of the edge is the cluster's
+};
+
 // Everything contraction needs, per slot (one slot per face, reused by merged clusters).
 //
 // A slot that still holds a single triangle has no stored sums: its quadric is recomputed from
@@ -85,6 +92,8 @@ struct ClusterState {
   std::vector<uint32_t> free_records;
   std::vector<SlotFloor> floors;
   std::vector<LiveEdge> edges;
+  // Scratch of run_contraction (capacity kept from merge to merge: no allocation once grown).
+  std::vector<Neighbour> around_a, around_b;
 
   void leaf_sums(uint32_t t, SlotSums& out) const {
     out.quadric = ClusterQuadric::triangle(frame.to_model(mesh->corner(t, 0)), frame.to_model(mesh->corner(t, 1)),
@@ -253,54 +262,57 @@ void run_contraction(std::vector<Formation>& formed, uint32_t face_count, Cluste
   SlotFloor& la = st.floors[sa];
   SlotFloor& lb = st.floors[sb];
 
-  // Walk a's list: drop dead edges, mark a's neighbours.
-  uint32_t tail = kInvalidIndex;
-  int tail_side = 0;
-  auto link = [&](uint32_t g, int g_side) {
-    if (tail == kInvalidIndex) la.head = g;
-    else st.edges[tail].next[tail_side] = g;
-    tail = g;
-    tail_side = g_side;
-  };
-  for (uint32_t g = la.head; g != kInvalidIndex;) {
+  // The two adjacency lists are linked through the edge records, so each step of a walk waits for
+  // the previous edge's miss. Both lists are walked in one loop, a step of each per turn (two
+  // independent chains of misses in flight instead of one after the other), their live edges
+  // collected into the scratch lists with the neighbour's floor prefetched as soon as its slot is
+  // known; marking, merging parallel edges, relinking and bounding then read records that are in
+  // flight or in cache. Same edges, same order, same arithmetic as one walk after the other.
+  std::vector<Neighbour>& around_a = st.around_a;
+  std::vector<Neighbour>& around_b = st.around_b;
+  around_a.clear();
+  around_b.clear();
+  auto walk_step = [&](uint32_t& g, uint32_t slot, std::vector<Neighbour>& out) {
     LiveEdge& ge = st.edges[g];
-    int side = side_of(ge, sa);
-    uint32_t next = ge.next[side];
+    const int side = side_of(ge, slot);
+    const uint32_t next = ge.next[side];
     if (next != kInvalidIndex) prefetch(&st.edges[next]);
     if (alive(ge.cost)) {
-      uint32_t x = ge.end[1 - side];
+      const uint32_t x = ge.end[1 - side];
       st.prefetch_slot(x);
-      st.floors[x].mark_step = mark;
-      st.floors[x].mark_edge = g;
-      link(g, side);
+      out.push_back(Neighbour{g, x, side});
     }
     g = next;
+  };
+  for (uint32_t ga = la.head, gb = lb.head; ga != kInvalidIndex || gb != kInvalidIndex;) {
+    if (ga != kInvalidIndex) walk_step(ga, sa, around_a);
+    if (gb != kInvalidIndex) walk_step(gb, sb, around_b);
   }
-  if (tail == kInvalidIndex) la.head = kInvalidIndex;
-  // Walk b's list: an edge to a common neighbour becomes parallel to a's edge and merges into it
-  // (lengths add); the rest are relabelled to slot a and appended.
-  for (uint32_t g = lb.head; g != kInvalidIndex;) {
-    LiveEdge& ge = st.edges[g];
-    int side = side_of(ge, sb);
-    uint32_t next = ge.next[side];
-    if (next != kInvalidIndex) prefetch(&st.edges[next]);
-    if (alive(ge.cost)) {
-      uint32_t x = ge.end[1 - side];
-      SlotFloor& lx = st.floors[x];
-      if (lx.mark_step == mark) {
-        st.edges[lx.mark_edge].length += ge.length;
-        ge.cost = kDeadEdge;  // stays in x's list until x is next merged
-        on_kill(g);
-        ++stats.parallel_edges_merged;
-      } else {
-        st.prefetch_slot(x);
-        ge.end[side] = sa;
-        link(g, side);
-      }
+  // Mark a's neighbours.
+  for (const Neighbour& nb : around_a) {
+    st.floors[nb.slot].mark_step = mark;
+    st.floors[nb.slot].mark_edge = nb.edge;
+  }
+  // An edge of b to a common neighbour becomes parallel to a's edge and merges into it (lengths
+  // add); the rest are relabelled to slot a and kept, after a's.
+  for (const Neighbour& nb : around_b) {
+    LiveEdge& ge = st.edges[nb.edge];
+    SlotFloor& lx = st.floors[nb.slot];
+    if (lx.mark_step == mark) {
+      st.edges[lx.mark_edge].length += ge.length;
+      ge.cost = kDeadEdge;  // stays in x's list until x is next merged
+      on_kill(nb.edge);
+      ++stats.parallel_edges_merged;
+    } else {
+      ge.end[nb.side] = sa;
+      around_a.push_back(nb);
     }
-    g = next;
   }
-  if (tail != kInvalidIndex) st.edges[tail].next[tail_side] = kInvalidIndex;
+  // Relink: a's live edges, then b's kept ones, as one list of slot a.
+  la.head = around_a.empty() ? kInvalidIndex : around_a.front().edge;
+  for (size_t i = 0; i < around_a.size(); ++i)
+    st.edges[around_a[i].edge].next[around_a[i].side] =
+        i + 1 < around_a.size() ? around_a[i + 1].edge : kInvalidIndex;
   lb.head = kInvalidIndex;
 
   // The merged cluster, in a record: a's if it has one, else b's, else a new one; b's is freed
@@ -345,10 +357,9 @@ void run_contraction(std::vector<Formation>& formed, uint32_t face_count, Cluste
   // from below, the real cost waiting until the bound surfaces in the heap.
   const ClusterQuadric& qa = a.quadric;
   const double gamma_a = irregularity(a.perimeter, qa.area);
-  for (uint32_t g = la.head; g != kInvalidIndex;) {
+  for (const Neighbour& nb : around_a) {
+    const uint32_t g = nb.edge, x = nb.slot;
     LiveEdge& ge = st.edges[g];
-    int side = side_of(ge, sa);
-    uint32_t x = ge.end[1 - side];
     const SlotFloor& fx = st.floors[x];
     double rho = a.perimeter + fx.perimeter - 2.0 * ge.length;
     if (defer) {
@@ -366,7 +377,6 @@ void run_contraction(std::vector<Formation>& formed, uint32_t face_count, Cluste
       ++stats.cost_evaluations;
       on_new_cost(g, ge, sanitize(c.total), true);
     }
-    g = ge.next[side];
   }
 }
 
