@@ -26,6 +26,11 @@ namespace {
 
 constexpr std::array<float, 3> kLuminance = {0.2126f, 0.7152f, 0.0722f};
 constexpr int kMaxRaysPerLink = 64;
+// Near-contact occlusion (refinement_oracle.h): a blocker within this fraction of the receiver's
+// bounding radius of a receiver point counts as touching the receiver, and such partly visible
+// links are accepted only once their bound × kNearOcclusionPenalty is below ε.
+constexpr float kNearOcclusionFraction = 0.1f;
+constexpr float kNearOcclusionPenalty = 8.0f;
 
 struct Candidate {
   uint32_t source, receiver;
@@ -178,7 +183,9 @@ class FcrSolver {
   // from the other point carry no light in any model, so they say nothing about occlusion and
   // are skipped (otherwise a curved cluster would count its own back as a blocker, on top of the
   // vector model's projected area).
-  float visibility(uint32_t s, uint32_t r, int count, size_t& rays_cast) const {
+  // near_blocked (optional): counts the blocked pairs whose blocker lies within
+  // kNearOcclusionFraction × R_r of the receiver's point (visibility.h, blocked_near_end).
+  float visibility(uint32_t s, uint32_t r, int count, size_t& rays_cast, int* near_blocked = nullptr) const {
     if (count <= 0) return 1.0f;
     std::array<SurfaceSample, kMaxRaysPerLink> a, b;
     Pcg32 rng(link_seed(s, r), 0);
@@ -191,7 +198,12 @@ class FcrSolver {
       const Vec3f d = b[i].position - a[i].position;
       if (a[i].normal.dot(d) <= 0.0f || b[i].normal.dot(d) >= 0.0f) continue;
       ++informative;
-      visible += segment_unoccluded(rays_, a[i], b[i]) ? 1 : 0;
+      const bool open = segment_unoccluded(rays_, a[i], b[i]);
+      visible += open ? 1 : 0;
+      if (!open && near_blocked) {
+        ++rays_cast;
+        *near_blocked += blocked_near_end(rays_, a[i], b[i], kNearOcclusionFraction * h_.bounding_radius[r]) ? 1 : 0;
+      }
     }
     rays_cast += size_t(informative);
     return informative > 0 ? float(visible) / float(informative) : 1.0f;
@@ -253,7 +265,26 @@ class FcrSolver {
       d.action = Action::kSplitReceiver;
       return d;
     }
-    if (bound <= epsilon) return accept(c, rays_cast);
+    if (bound <= epsilon) {
+      // Near-contact occlusion at the receiver (refinement_oracle.h): a partly visible link whose
+      // blocker touches the receiver splits the receiver while its bound × the penalty exceeds ε.
+      if (bound * kNearOcclusionPenalty > epsilon && h_.can_split(r)) {
+        int near_blocked = 0;
+        const bool prior = c.prior != kInvalidIndex;
+        const float known = prior ? previous_[c.prior].visibility : -1.0f;
+        float v = known;
+        if (!prior || (known > 0.0f && known < 1.0f)) v = visibility(s, r, rays_for(s, r), rays_cast, &near_blocked);
+        if (v > 0.0f && v < 1.0f && near_blocked > 0) {
+          d.action = Action::kSplitReceiver;
+          return d;
+        }
+        if (prior) return accept(c, rays_cast);
+        d.link = make_link(h_, s, r, v);
+        d.action = Action::kAccept;
+        return d;
+      }
+      return accept(c, rays_cast);
+    }
     const SplitChoice choice = choose_split(h_, s, r);
     if (choice == SplitChoice::kNone) return accept(c, rays_cast);
     // No occlusion probe before splitting: with the few informative pairs a coarse, curved pair

@@ -36,10 +36,29 @@
 //    could be split: every pair of the classroom's 631 furniture objects was then refined down
 //    to their flat parts, 11.8M links at --error 1e-2.)
 // The bound is taken unoccluded, so partial visibility (0 < V < 1) refines like full visibility;
-// V is only computed for accepted links. Where partial visibility goes wrong at an accepted link
-// (a source bright exactly where it is hidden: a ceiling 2 cm above a lamp) refining would not
-// help, since every one of that source's links is below ε and the error is their common bias:
-// the source's visibility points are drawn by power instead (visibility.h, sample_element_by_power).
+// V is only computed for links the bound would accept. Where partial visibility goes wrong at an
+// accepted link, the error is not the link's own (each is below ε) but a bias common to all the
+// links of one element, in two near-contact cases:
+//  • at the SOURCE (a ceiling 2 cm above a lamp is bright exactly where the lamp hides it): its
+//    visibility points are drawn by power (visibility.h, sample_element_by_power);
+//  • at the RECEIVER (near-contact occlusion): a link of visible fraction V spreads its light
+//    Φ·V evenly over the receiver, where it really falls on the visible part only, so it puts
+//    Φ·V·(1 − V) on the hidden part and takes as much from the rest, 2ρΦV(1 − V) ≤ ρΦ/2 ≤ ε/2
+//    of reflected power misplaced per link: within the oracle's tolerance for one link. But when
+//    the blocker touches the receiver (a lamp 1 mm under the ceiling) its shadow is the same for
+//    every source on that side, so every link into the receiver misplaces light onto the same
+//    hidden part: the ceiling patch above a furnace's lamp got E = 1.13 from the room through
+//    such links where the exact value is ≈ 0 (test_fcr_near_contact.cpp), and a cavity (the
+//    1 mm gap, F ≈ 1 both ways) multiplies what lands there by 1/(1 − ρ²). The errors add up over
+//    the ~1/ε links of the room instead of averaging out. So such links are held to a stricter
+//    bound: the solver (face_cluster_radiosity.cpp, decide) traces, for each blocked visibility
+//    pair, the last 0.1·R_r of the segment at the receiver's end (visibility.h, blocked_near_end);
+//    a partly visible link with any pair blocked there splits the RECEIVER while its bound × 8
+//    exceeds ε, so the receivers are cut along the blocker's outline until the pieces are wholly
+//    hidden (V = 0: dormant) or small. The factor 8 is the inexact-link penalty's (the error of
+//    such a link may be all its power) and was measured: furnace with a lamp 1 mm under the
+//    ceiling, ρ 0.5: lamp +18.3% → +4.0%; Cornell box +2% links, +10..15% CPU (its shadows on the
+//    floor, where the boxes touch it); the classroom within 4.1% of the path tracer.
 // A link with V = 0 (or facing away at this level) is kept dormant and re-evaluated in later
 // rounds instead of being dropped for good.
 #pragma once

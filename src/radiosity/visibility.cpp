@@ -173,6 +173,14 @@ bool segment_unoccluded(const RayScene& rays, const SurfaceSample& a, const Surf
   return !rays.occluded(ray.origin, ray.direction, ray.t_near, ray.t_far, ray.ignore_a, ray.ignore_b);
 }
 
+bool blocked_near_end(const RayScene& rays, const SurfaceSample& a, const SurfaceSample& b, float near_m) {
+  RayScene::OcclusionRay ray;
+  if (!segment_ray(rays, a, b, ray)) return false;
+  const float length = ray.direction.norm();
+  const float t_near = length > near_m ? 1.0f - near_m / length : 0.0f;
+  return rays.occluded(ray.origin, ray.direction, t_near, ray.t_far, ray.ignore_a, ray.ignore_b);
+}
+
 float unoccluded_fraction(const RayScene& rays, std::span<const SurfaceSample> from,
                           std::span<const SurfaceSample> to) {
   const size_t n = std::min(from.size(), to.size());

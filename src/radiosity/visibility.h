@@ -118,6 +118,14 @@ bool segment_unoccluded(const RayScene& rays, const SurfaceSample& a, const Surf
 // later (RayScene::occluded_packet). False when the lifted ends coincide: nothing lies between.
 bool segment_ray(const RayScene& rays, const SurfaceSample& a, const SurfaceSample& b, RayScene::OcclusionRay& ray);
 
+// Is the segment a → b blocked within `near_m` of its end b (the last near_m metres of the lifted
+// segment, or all of it when shorter)? A blocked pair whose blocker lies this close to the receiver
+// point b has its occluder in near contact with the receiver: the shadow it casts on the receiver is
+// sharp and the same for every source on that side (the ceiling patch right above a lamp hung 1 mm
+// under it is hidden from the whole room), so the link's mean V misplaces light systematically, not
+// by chance (refinement_oracle.h, near-contact occlusion). One short ray.
+bool blocked_near_end(const RayScene& rays, const SurfaceSample& a, const SurfaceSample& b, float near_m);
+
 // Fraction in [0, 1] of the pairs (from[i], to[i]) with an unoccluded segment; the two spans must
 // have the same length. Returns 1 for no pairs (nothing is known to block). Cast rays: from.size().
 float unoccluded_fraction(const RayScene& rays, std::span<const SurfaceSample> from,

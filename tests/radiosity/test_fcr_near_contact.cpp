@@ -84,29 +84,32 @@ TEST(FcrNearContact, RoomMatchesThePathTracerAndTheLambertBound) {
 // sheets of a two-sided MGF lamp) hung 1 mm under the ceiling of a closed 4 × 4 × 3 m room, every
 // front emitting Le and reflecting ρ. A closed enclosure of one ρ and one Eᵉ has the exact
 // solution B = π·Le/(1 − ρ) on every face, whatever its geometry, so the gap's near links (the
-// up-facing sheet and the ceiling 1 mm apart) must neither lose nor create light.
-// DISABLED: fcr puts too much light into the gap. Measured at 6bc7f19 (ε 1e-3), per object B/B* − 1:
-//   ρ 0.5: lamp up +18.6%, ceiling +2.2%, rest within 0.3%, reflected +1.8% (47k links);
-//   ρ 0.8: lamp up +67.9%, ceiling +5.4%, reflected +2.8% (197k links);
-//   ρ 0.9: the Jacobi solve diverges and the refinement runs out of memory (24 GB, OOM-killed).
+// up-facing sheet and the ceiling 1 mm apart) must neither lose nor create light. Prints and
+// checks every object's B/B* − 1; returns the lamp-up sheet's.
 // The sheet and the ceiling patch above it see each other with F ≈ 1 both ways; an overestimate
 // of 1 + δ per transfer makes the loop gain ρ(1 + δ) per bounce, divergent once ρ(1 + δ) > 1.
-// Cause 1 (fix written, not active: vector_transfer.cpp, kNearLinkQuadrature depth 0, because it
-// turns MgfCompare.Classroom red): the kPolygon links' 3-point receiver mean. Measured per link against a fine
-// quadrature: lamp up → ceiling delivered 1.7287 W instead of 1.4400 (+20%) at uniform B = 1.
-// The adaptive near-link quadrature (form_factor.h) gives 1.4392 (−0.05%, at κ 2 / depth 6), and
-// with κ 4 / depth 4 in make_link: ρ 0.5: lamp up +13.1%, ceiling +0.90% (46k links);
-//   ρ 0.9: converges now (428k links), but lamp up +113%, ceiling +11.1%, reflected +6.3%
-//   (ρ 0.8 at κ 2 / depth 6: +67.9%, +5.8%, 183k links: unchanged, it is cause 2).
-// Cause 2 (open): coarse ceiling receivers linked to the floor and walls spread the room's light
-// uniformly, also onto their part hidden above the lamp (V is the receiver's mean). Measured at
-// ρ 0.5: the ceiling leaves above the lamp get E = 1.13 from the room through such ancestor links
-// (exact ≈ 0: the lamp hides the room) on top of 2.10 from the lamp, so B = 2.54 there (exact 2),
-// and the cavity (F ≈ 1 both ways) multiplies that by 1/(1 − ρ²): what grows with ρ. Needs
-// partial visibility at a receiver in near contact to refine it. Enable then, with ρ raised to 0.9.
-TEST(FcrNearContact, DISABLED_TwoSidedLampOneMillimetreUnderTheCeilingOfAFurnaceKeepsTheBalance) {
+// Two causes of such overestimates:
+//  1. The kPolygon links' 3-point receiver mean: lamp up → ceiling delivered 1.7287 W instead of
+//     1.4400 at uniform B = 1 (+20%). The adaptive near-link quadrature (form_factor.h) fixes it
+//     (1.4392) but is still off in make_link (vector_transfer.cpp, kNearLinkQuadrature: it makes
+//     the classroom's lamp housings too dark at the default element size).
+//  2. Coarse ceiling receivers linked to the floor and walls spread the room's light uniformly,
+//     also onto their part hidden above the lamp (V is the receiver's mean): the ceiling leaves
+//     above the lamp got E = 1.13 from the room (exact ≈ 0) on top of 2.10 from the lamp, and the
+//     cavity multiplies that by 1/(1 − ρ²). Fixed by the near-contact occlusion rule
+//     (refinement_oracle.h): a partly visible link whose blocker touches the receiver splits the
+//     receiver while its bound × 8 exceeds ε.
+// Measured at ε 1e-3, lamp up / ceiling (all other objects within 0.6%):
+//   before the rule:  ρ 0.5 +18.3% / +2.2% (47k links); ρ 0.8 +67.9% / +5.4%; ρ 0.9 diverges (OOM);
+//   with the rule:    ρ 0.5 +3.97% / +1.02% (48.5k links, 0.6 CPU-s); ρ 0.7 +31.7% / +4.6%;
+//                     ρ 0.8 +22.8% / +3.7% (200k links); ρ 0.9 +5.5% / +1.3% (489k links, 4.8 CPU-s);
+//   rule + adaptive quadrature (depth 4): ρ 0.5 +1.15% / +0.18%; 0.7 +9.2%; 0.8 +18.8%; 0.9 +13.2%.
+// So ρ 0.5 holds; at ρ 0.7-0.8 some excess is left (not understood yet: it does not fall
+// monotonically with ρ or with the penalty, 16 gives +18.9% at ρ 0.8, and at ρ 0.9 penalty 16 ran
+// 150 s / 5.5 GB).
+double two_sided_lamp_under_the_ceiling_of_a_furnace(float rho) {
   Scene scene;
-  const float rho = 0.5f, le = 1.0f / kPi;
+  const float le = 1.0f / kPi;
   const uint32_t m = add_material(scene, "furnace", Rgb::Constant(rho), Rgb::Constant(le));
   const float z = kClosedRoomZ, gap = 0.001f;
   add_closed_room(scene, m, 4);
@@ -116,18 +119,32 @@ TEST(FcrNearContact, DISABLED_TwoSidedLampOneMillimetreUnderTheCeilingOfAFurnace
   RadiosityStats stats;
   const std::vector<Rgb> mean = fcr_object_means(scene, 1e-3, &stats);
   const double exact = le / (1.0 - rho);  // mean radiance B/π of every front
-  std::printf("%zu links, reflected %.4g W of %.4g W emitted (exact %.4g)\n", stats.links, stats.reflected_power,
-              stats.emitted_power, stats.emitted_power * rho / (1.0 - rho));
+  std::printf("rho %.2f: %zu links, reflected %.4g W of %.4g W emitted (exact %.4g)\n", rho, stats.links,
+              stats.reflected_power, stats.emitted_power, stats.emitted_power * rho / (1.0 - rho));
   // Tolerance: the furnace tests of open geometry hold 1-2% (FcrFlatClusterRemainder, floating
-  // panels); the gap's 1 mm sheets are where fcr's constant elements and disc kernel are worst
-  // (the hospital's +17%), so 10% per object here, and the total within 5%: what this test
-  // guards is the balance (a diverging or exploding solve is off by orders of magnitude).
+  // panels); the gap's 1 mm sheets are where fcr's constant elements and 3-point receiver rule are
+  // worst (measured +4.0% on the lamp-up sheet at ρ 0.5, see above), so 10% per object, and the
+  // total within 5%: what this guards is the balance (before the near-contact occlusion rule the
+  // lamp was +18%, and a diverging or exploding solve is off by orders of magnitude).
+  double lamp_up = 0;
   for (size_t o = 0; o < scene.objects.size(); ++o) {
-    std::printf("  %-10s B/B* - 1 = %+.2f%%\n", scene.objects[o].name.c_str(), 100.0 * (mean[o].mean() / exact - 1.0));
-    EXPECT_NEAR(mean[o].mean() / exact, 1.0, 0.10) << scene.objects[o].name;
+    const double ratio = mean[o].mean() / exact;
+    std::printf("  %-10s B/B* - 1 = %+.2f%%\n", scene.objects[o].name.c_str(), 100.0 * (ratio - 1.0));
+    EXPECT_NEAR(ratio, 1.0, 0.10) << scene.objects[o].name;
+    if (scene.objects[o].name == "lamp up") lamp_up = ratio - 1.0;
   }
   EXPECT_NEAR(stats.reflected_power / (stats.emitted_power * rho / (1.0 - rho)), 1.0, 0.05);
   EXPECT_LT(stats.links, 2000000u) << "the refinement ran away";
+  return lamp_up;
+}
+
+TEST(FcrNearContact, TwoSidedLampOneMillimetreUnderTheCeilingOfAFurnaceKeepsTheBalance) {
+  two_sided_lamp_under_the_ceiling_of_a_furnace(0.5f);
+}
+
+// DISABLED: at ρ 0.8 the lamp-up sheet is still +22.8% (see above; ceiling +3.7%, 200k links, 2 CPU-s).
+TEST(FcrNearContact, DISABLED_TwoSidedLampOneMillimetreUnderTheCeilingOfABrightFurnaceKeepsTheBalance) {
+  two_sided_lamp_under_the_ceiling_of_a_furnace(0.8f);
 }
 
 }  // namespace
