@@ -25,9 +25,25 @@ namespace {
 // NOT ACTIVE YET: depth 0 (one leaf: exactly the old 3-point rule). With depth 4 the furnace with a
 // lamp 1 mm under its ceiling loses most of its excess (test_fcr_near_contact.cpp) but the MGF
 // classroom's walls go from −1.7% to −7.6% against the path tracer (wit; tafelbladwit +1.8% →
-// −4.8%, lichtgrijsgroenbruin +4.3% → +0.3%) and MgfCompare.Classroom fails: the 3-point rule's
-// excess up-light at the lamps (2 cm under their housings) was hiding a loss elsewhere. Switch
-// to AdaptiveQuadrature{} (κ 4, depth 4) once that loss is found.
+// −4.8%, lichtgrijsgroenbruin +4.3% → +0.3%) and MgfCompare.Classroom fails (−9.0% with the
+// near-contact occlusion rule). Where the loss is (per material and normal on the two-sided split
+// classroom, fcr flat against the path tracer at 40k surface points per group, ε 1e-3, measured
+// before the near-contact occlusion rule of refinement_oracle.h): it is in
+// the lamp housings themselves. A housing (lampbakgrijs, ρ 0.8) is a trough 7.6 cm wide whose top
+// is 1.8 cm above the lamp strip (4 cm wide, two-sided); its faces are 1.4 m × 7.6 cm slivers that
+// the default minimum element area (1e-5 of the scene, 0.008 m²) splits once, so the strip of
+// light right above the lamp is averaged over the sliver's width, and the lamp's up sheet, which
+// sees mostly that strip, gets too little back. Per triangle of one housing, 3-point → depth 4:
+// inner top +6.8% → −3.5%, the lamp's up sheet −1.8% → −4.7% (its reflected part −9% → −22%),
+// sloped sides −5..+8% → −5..−14%; all housings' fronts +4.0% → −6.3% (±1.5%); the room follows
+// (wit −1.2% → −5.7%, tafelbladwit −3.4% → −7.5%, ±2.7%). The quadrature itself is right
+// (lamp → inner-top form factor 0.4357 against a brute-force 0.4361; 3-point 0.4251 per
+// triangle but +13% per sub-triangle): the 3-point rule's excess made up for the elements' lack of
+// resolution. With elements down to 1e-6 of the scene, depth 4: inner top −1.4%, lamp up −3%
+// (3-point: +3.8%, 0%). Also off in both: the housings' end caps −55..−95%, and the inner faces of
+// closed furniture boxes get light (+500% over the path tracer's ≈ 0: a sink). Switch to
+// AdaptiveQuadrature{} (κ 4, depth 4) once near-contact receivers are resolved finer than the
+// default element size.
 constexpr AdaptiveQuadrature kNearLinkQuadrature{4.0, 0};
 
 }  // namespace

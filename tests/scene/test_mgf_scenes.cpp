@@ -395,8 +395,11 @@ TEST(MgfCompare, ClassroomFcrMatchesThePathTracerPerSurface) {
   expect_surfaces_within_5_percent("classroom", surfaces, 30);
 }
 
-// DISABLED: fcr is still too bright here, and the path tracer at 256 spp leaves every surface
-// above the 1.5% noise bar (none is judged). Measured at 40bcbc8 (load ~3): fcr 4.4 s, path
+// DISABLED: the path tracer at 256 spp leaves every surface above the 1.5% noise bar (none is
+// judged), and fcr is still a little bright. With the near-contact occlusion rule
+// (refinement_oracle.h; measured at its commit, load ~4): fcr 10.1 s, path tracer 3.4 s wall;
+// walls (muur) +4.8% (±1.8%), floor (vloer) +5.3% (±2.1%), ceiling (plafond) +7.6% (±4.2%), rood
+// −17.8% (±7.4%), all not judged. Before that rule, measured at 40bcbc8 (load ~3): fcr 4.4 s, path
 // tracer 1.8 s wall; walls (muur) +17.0%, floor (vloer) +16.4%, ceiling (plafond) +21.1%, rood
 // +7.5%, not judged (reference noise 1.8-4.2%). Before the power-weighted visibility points
 // (visibility.h, sample_element_by_power): +43.6%, +46.6%, +44.9%, +19.5%.
@@ -452,7 +455,9 @@ TEST(MgfCompare, OfficeFcrMatchesThePathTracerPerSurface) {
 // DISABLED, as the hospital: the corridor's ceiling lights (bovenlicht, two-sided) hang 2 cm under
 // the ceiling (z = 9.98 under 10), and fcr lets part of their up-facing light out of the gap.
 // Measured (load ~5): fcr 2.7 s, path tracer 6.7 s; judged achterwit (walls) +18.0%, vloer
-// (floor) +8.9%; not judged plafond +23% (±32%), rood +1.7% (±1.8%).
+// (floor) +8.9%; not judged plafond +23% (±32%), rood +1.7% (±1.8%). Unchanged by the
+// near-contact occlusion rule (refinement_oracle.h), which took the hospital from +17% to +5%:
+// achterwit +17.9%, vloer +7.9%, plafond +23.2%, rood −0.9% (fcr 3.6 s); not understood yet.
 TEST(MgfCompare, DISABLED_CorridorFcrMatchesThePathTracerPerSurface) {
   REQUIRE_SHARED_MGF();
   double fcr_seconds = 0, path_seconds = 0;
@@ -465,7 +470,9 @@ TEST(MgfCompare, DISABLED_CorridorFcrMatchesThePathTracerPerSurface) {
 // DISABLED, as the hospital: cube.mgf's lamp (two-sided) hangs 1 cm under the ceiling (z = 9.99),
 // camera inside (the automatic framing sees the room from outside). Measured (load ~5): fcr 1.2 s,
 // path tracer 3.8 s; judged geel +5.4% (±0.4%); not judged blauw +6.3% (±1.7%), vloer +5.4%
-// (±2.3%), groen -12.6% (±2.0%); only one surface passes the 1.5% noise bar at 1024 spp.
+// (±2.3%), groen -12.6% (±2.0%); only one surface passes the 1.5% noise bar at 1024 spp. With the
+// near-contact occlusion rule (refinement_oracle.h): geel +5.7%, blauw +6.7%, vloer +5.0%,
+// groen −11.9% (fcr 1.7 s).
 TEST(MgfCompare, DISABLED_CubeFcrMatchesThePathTracerPerSurface) {
   REQUIRE_SHARED_MGF();
   Camera inside;
