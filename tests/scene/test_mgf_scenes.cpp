@@ -457,7 +457,12 @@ TEST(MgfCompare, OfficeFcrMatchesThePathTracerPerSurface) {
 // Measured (load ~5): fcr 2.7 s, path tracer 6.7 s; judged achterwit (walls) +18.0%, vloer
 // (floor) +8.9%; not judged plafond +23% (±32%), rood +1.7% (±1.8%). Unchanged by the
 // near-contact occlusion rule (refinement_oracle.h), which took the hospital from +17% to +5%:
-// achterwit +17.9%, vloer +7.9%, plafond +23.2%, rood −0.9% (fcr 3.6 s); not understood yet.
+// achterwit +17.9%, vloer +7.9%, plafond +23.2%, rood −0.9% (fcr 3.6 s). It is the element size:
+// the lamps are black (rd 0), so this is test_fcr_near_contact's lamp room, whose ceiling spot
+// falls off over ~4 cm at the lamp's edge, below the default minimum element (1e-5 of the scene's
+// area, ~13 cm sub-triangles here). fcr flat against the path tracer at 20k surface points per
+// material (±1.4-3.3%): min element area 1e-5: achterwit +15.6%, vloer +8.9%, deur +28.2%,
+// plafond +5.3%; 1e-6: +4.7%, −5.3%, +17.1%, +2.1% (93k links, 1.5 CPU-s).
 TEST(MgfCompare, DISABLED_CorridorFcrMatchesThePathTracerPerSurface) {
   REQUIRE_SHARED_MGF();
   double fcr_seconds = 0, path_seconds = 0;
