@@ -5,6 +5,7 @@
 #include <string>
 
 #include "app/command_registry.h"
+#include "scene/coincident_faces.h"
 #include "scene/mesh_topology.h"
 #include "scene/scene_framing.h"
 #include "scene/scene_loader.h"
@@ -39,6 +40,8 @@ void run_info(const InfoOptions& options) {
   const double load_s = load_timer.seconds();
   Timer topology_timer;
   MeshTopology topology = build_topology(scene.mesh);
+  // Same corner positions in the same winding, across objects too (scene/coincident_faces.h).
+  const size_t coincident_copies = coincident_copy_count(scene.mesh);
   const double topology_s = topology_timer.seconds();
 
   const TriangleMesh& mesh = scene.mesh;
@@ -68,6 +71,7 @@ void run_info(const InfoOptions& options) {
                      {"orientation_conflicts", c.orientation_conflicts},
                      {"degenerate_faces", c.degenerate_faces},
                      {"duplicate_faces", c.duplicate_faces},
+                     {"coincident_copies", coincident_copies},
                      {"components", c.components}};
     j["camera"] = {{"source", scene.camera ? "scene" : "framing"},
                    {"eye", {camera.eye.x(), camera.eye.y(), camera.eye.z()}},
@@ -118,6 +122,8 @@ void run_info(const InfoOptions& options) {
   row("  orientation conflicts", std::to_string(c.orientation_conflicts));
   row("  degenerate faces", std::to_string(c.degenerate_faces) + (c.degenerate_faces > 0 ? " (dropped)" : ""));
   row("  duplicate faces", std::to_string(c.duplicate_faces));
+  row("  coincident copies", std::to_string(coincident_copies) +
+                                 (coincident_copies > 0 ? " (radiosity solves each group once)" : ""));
   row("  components", std::to_string(c.components));
   char times[96];
   std::snprintf(times, sizeof times, "%.3f s load, %.3f s topology", load_s, topology_s);

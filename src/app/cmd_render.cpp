@@ -21,6 +21,7 @@
 #include "render/path_tracer.h"
 #include "render/solution_display.h"
 #include "scene/cancellation.h"
+#include "scene/coincident_faces.h"
 #include "scene/error.h"
 #include "scene/log.h"
 #include "scene/memory_budget.h"
@@ -95,6 +96,30 @@ std::string millions(double n) {
   return buffer;
 }
 
+// Coincident copies of a surface (scene/coincident_faces.h) are one surface for radiosity: the
+// radiosity methods solve and display the merged scene, on its own ray scene. Nothing is copied
+// when the scene has none. Not movable (the ray scene points into the merged mesh).
+struct MergedCopies {
+  std::optional<CoincidentMerge> merge;
+  std::optional<RayScene> merged_rays;
+  const Scene* scene = nullptr;
+  const RayScene* rays = nullptr;
+
+  MergedCopies(const RenderInputs& in, MethodResult& out) : scene(&in.scene), rays(&in.rays) {
+    Timer phase;
+    const size_t copies = coincident_copy_count(in.scene.mesh);
+    out.metadata.emplace_back("facerad:coincident_copies", std::to_string(copies));
+    if (copies == 0) return;
+    merge.emplace(merge_coincident_faces(in.scene));
+    merged_rays.emplace(merge->scene.mesh);
+    scene = &merge->scene;
+    rays = &*merged_rays;
+    out.phase_seconds.emplace_back("coincident", phase.seconds());
+    out.statistics.push_back("coincident copies: " + std::to_string(copies) + " triangles solved once");
+  }
+  MergedCopies(const MergedCopies&) = delete;
+};
+
 MethodResult render_pathtrace(const RenderInputs& in) {
   PathTraceOptions options;
   options.samples_per_pixel = in.settings.spp;
@@ -131,12 +156,13 @@ MethodResult render_progressive(const RenderInputs& in) {
   // Automatic patch size: 1/500 of the total area gives a few hundred to a few thousand patches
   // (the Cornell box: ~800, a few seconds); progressive costs O(patches²) rays.
   const float mesh_area = s.mesh_area >= 0.0f ? s.mesh_area : float(in.scene.mesh.total_area() / 500.0);
+  const MergedCopies merged(in, out);
   std::optional<Scene> patch_scene;
   std::optional<RayScene> patch_rays;
-  const Scene* scene = &in.scene;
-  const RayScene* rays = &in.rays;
+  const Scene* scene = merged.scene;
+  const RayScene* rays = merged.rays;
   if (mesh_area > 0.0f) {
-    patch_scene.emplace(subdivide_scene(in.scene, mesh_area));
+    patch_scene.emplace(subdivide_scene(*merged.scene, mesh_area));
     patch_rays.emplace(patch_scene->mesh);
     scene = &*patch_scene;
     rays = &*patch_rays;
@@ -159,13 +185,13 @@ MethodResult render_progressive(const RenderInputs& in) {
   char area_text[32], threshold_text[32];
   std::snprintf(area_text, sizeof area_text, "%g", mesh_area);
   std::snprintf(threshold_text, sizeof threshold_text, "%g", options.threshold);
-  out.metadata = {{"facerad:mesh_area", area_text},
-                  {"facerad:threshold", threshold_text},
-                  {"facerad:element_level", std::to_string(options.element_level)},
-                  {"facerad:patches", std::to_string(solution.stats.elements)},
-                  {"facerad:shots", std::to_string(solution.stats.links)},
-                  {"facerad:rays", std::to_string(solution.stats.rays)},
-                  {"facerad:display_spp", std::to_string(s.display_spp)}};
+  out.metadata.insert(out.metadata.end(), {{"facerad:mesh_area", area_text},
+                                           {"facerad:threshold", threshold_text},
+                                           {"facerad:element_level", std::to_string(options.element_level)},
+                                           {"facerad:patches", std::to_string(solution.stats.elements)},
+                                           {"facerad:shots", std::to_string(solution.stats.links)},
+                                           {"facerad:rays", std::to_string(solution.stats.rays)},
+                                           {"facerad:display_spp", std::to_string(s.display_spp)}});
   out.statistics.push_back("progressive: " + std::to_string(solution.stats.elements) + " patches (mesh area " +
                            area_text + "), " + std::to_string(solution.stats.links) + " shots, threshold " +
                            threshold_text);
@@ -181,8 +207,10 @@ MethodResult render_progressive(const RenderInputs& in) {
 // curve of the paper's figure 7), with the isotropic cluster transfer of Sillion 1995.
 MethodResult render_volume(const RenderInputs& in) {
   MethodResult out;
+  const MergedCopies merged(in, out);
+  const Scene& scene = *merged.scene;
   VolumeClusterStats cluster_stats;
-  const ClusterTree tree = build_volume_cluster_tree(in.scene.mesh, &cluster_stats);
+  const ClusterTree tree = build_volume_cluster_tree(scene.mesh, &cluster_stats);
   out.phase_seconds.emplace_back("cluster", cluster_stats.seconds);
   const MemoryBudget budget = MemoryBudget::from_option(in.settings.max_memory);  // checked while refining
   FcrOptions options;
@@ -190,15 +218,15 @@ MethodResult render_volume(const RenderInputs& in) {
   options.error = in.settings.fcr_error;  // the same --error and --rays as fcr: only the hierarchy
   options.rays = in.settings.fcr_rays;    // and the cluster transfer differ
   options.cluster_transfer = ClusterTransfer::kIsotropic;
-  RadiositySolution solution = solve_face_cluster_radiosity(in.scene, tree, in.rays, options);
+  RadiositySolution solution = solve_face_cluster_radiosity(scene, tree, *merged.rays, options);
   out.phase_seconds.insert(out.phase_seconds.end(), solution.stats.phase_seconds.begin(),
                            solution.stats.phase_seconds.end());
   Timer phase;
-  out.image = render_flat(in.scene, in.rays, in.camera, solution, in.settings.display_spp);
+  out.image = render_flat(scene, *merged.rays, in.camera, solution, in.settings.display_spp);
   out.phase_seconds.emplace_back("display", phase.seconds());
-  out.metadata = {{"facerad:elements", std::to_string(solution.stats.elements)},
-                  {"facerad:links", std::to_string(solution.stats.links)},
-                  {"facerad:rays", std::to_string(solution.stats.rays)}};
+  out.metadata.insert(out.metadata.end(), {{"facerad:elements", std::to_string(solution.stats.elements)},
+                                           {"facerad:links", std::to_string(solution.stats.links)},
+                                           {"facerad:rays", std::to_string(solution.stats.rays)}});
   out.statistics.push_back("volume clusters: depth " + std::to_string(cluster_stats.depth) + ", " +
                            std::to_string(solution.stats.elements) + " elements, " +
                            std::to_string(solution.stats.links) + " links, rays " +
@@ -211,21 +239,22 @@ MethodResult render_volume(const RenderInputs& in) {
 MethodResult render_fcr(const RenderInputs& in) {
   const RenderSettings& s = in.settings;
   MethodResult out;
+  const MergedCopies merged(in, out);  // before the two-sided split: a copy's back twin goes too
   Timer phase;
   // Two-sided faces (MGF's default) are solved and displayed as twin one-sided faces on a doubled
   // scene with its own ray scene (scene/two_sided.h); the displays show a face's back as its twin.
   std::optional<TwoSidedSplit> split;
   std::optional<RayScene> split_rays;
-  if (has_two_sided_triangles(in.scene)) {
-    split.emplace(split_two_sided(in.scene));
+  if (has_two_sided_triangles(*merged.scene)) {
+    split.emplace(split_two_sided(*merged.scene));
     split_rays.emplace(split->scene.mesh);
     out.phase_seconds.emplace_back("two-sided", phase.seconds());
     out.statistics.push_back("two-sided: " + std::to_string(split->scene.mesh.triangle_count() - split->user_triangle_count) +
                              " triangles solved as twin one-sided faces");
     phase.reset();
   }
-  const Scene& scene = split ? split->scene : in.scene;
-  const RayScene& rays = split ? *split_rays : in.rays;
+  const Scene& scene = split ? split->scene : *merged.scene;
+  const RayScene& rays = split ? *split_rays : *merged.rays;
   const MeshTopology topology = build_topology(scene.mesh);
   const ClusterTree tree = build_cluster_tree(scene.mesh, topology);
   out.phase_seconds.emplace_back("cluster", phase.seconds());
@@ -256,12 +285,12 @@ MethodResult render_fcr(const RenderInputs& in) {
   out.statistics.insert(out.statistics.end(), shown.statistics.begin(), shown.statistics.end());
   char error_text[32];
   std::snprintf(error_text, sizeof error_text, "%g", options.error);
-  out.metadata = {{"facerad:error", error_text},
-                  {"facerad:rays_per_link", std::to_string(options.rays)},
-                  {"facerad:elements", std::to_string(solution.stats.elements)},
-                  {"facerad:links", std::to_string(solution.stats.links)},
-                  {"facerad:rays", std::to_string(solution.stats.rays)},
-                  {"facerad:display_spp", std::to_string(display.pixel_samples)}};
+  out.metadata.insert(out.metadata.end(), {{"facerad:error", error_text},
+                                           {"facerad:rays_per_link", std::to_string(options.rays)},
+                                           {"facerad:elements", std::to_string(solution.stats.elements)},
+                                           {"facerad:links", std::to_string(solution.stats.links)},
+                                           {"facerad:rays", std::to_string(solution.stats.rays)},
+                                           {"facerad:display_spp", std::to_string(display.pixel_samples)}});
   out.metadata.insert(out.metadata.end(), shown.metadata.begin(), shown.metadata.end());
   out.statistics.push_back("fcr: " + std::to_string(solution.stats.elements) + " elements, " +
                            std::to_string(solution.stats.links) + " links, " +

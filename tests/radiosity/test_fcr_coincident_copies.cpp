@@ -1,25 +1,22 @@
-// Face cluster radiosity on coincident copies of the same surface: the MGF hospital's hosp.mgf
-// includes every piece of its furniture again on top of structure.mgf, which already has it, so
-// half of its triangles are exact copies of the other half. Visibility cannot tell coincident
-// copies apart (a ray leaving one starts on the other), so a receiver facing them got the full
-// form factor from each, and where two copied surfaces face each other across a thin gap (a
-// tabletop over a frame, 1 cm) every face got 2ρF of its neighbour per Jacobi sweep: 1.65 at the
-// hospital's ρ = 0.85, a solve that grew without bound and refined to 67M links. The gather now
-// scales a planar receiver's own links whose form factors sum past 1 (face_cluster_radiosity.cpp,
-// set_coverage_scales), which is what the hospital needed (--error 1e-3 converges: 7 rounds,
-// 138,712 links).
+// Radiosity on coincident copies of the same surface: the MGF hospital's hosp.mgf includes every
+// piece of its furniture again on top of structure.mgf, which already has it, so half of its
+// triangles are exact copies of the other half. Visibility cannot tell coincident copies apart (a
+// ray leaving one starts on the other), so a receiver facing them got the full form factor from
+// each, and where two copied surfaces face each other across a thin gap (a tabletop over a frame,
+// 1 cm) every face got 2ρF of its neighbour per Jacobi sweep: 1.65 at the hospital's ρ = 0.85, a
+// solve that grew without bound. set_coverage_scales (face_cluster_radiosity.cpp) scales a planar
+// receiver's own links whose form factors sum past 1, which let the hospital converge, but not
+// this furnace: the copies' light also arrives through ancestors' links and at cluster leaves
+// (solving the copies as they are, the refinement of the gaining solution ended in bad_alloc
+// after 47 s without the scaling and had not finished after 110 s with it).
 //
-// DISABLED: this furnace still diverges (with no scaling the refinement of the gaining solution
-// ends in bad_alloc after 47 s; with the own-links scaling it had not finished after 110 s): here the copies' light also arrives through links into ancestors of
-// the gap's faces and into cluster leaves, which the own-links sum does not see. Measured
-// alternatives (not landed): summing each planar leaf's links and its ancestors' and scaling
-// its irradiance by 1/F when F > 1 passes this test (every object -1.9..-1.2%, worst face 3.7%,
-// reflected 0.980 of exact), but the ancestors' point/polygon form factors, evaluated at the
-// cluster centroid, overestimate F in scenes without overlap, so the Cornell box at 1.25e-4 went
-// from 1.064% to 1.998% (knot -6.2% -> -7.3%); scaling only where F > 1.5 keeps Cornell at
-// 1.064% but leaves this furnace at +53% (faces with 1 < F <= 1.5 still gain). A guard that
-// bounds the push itself (a unit-radiosity pass giving every element's model coverage) is the
-// next step. A furnace makes the check exact: copies or not, every face has B = Eᵉ/(1 − ρ).
+// Now the radiosity methods solve a merged scene in which each group of copies is one triangle
+// (scene/coincident_faces.h; `facerad render` does this for fcr, volume and progressive), which
+// is what the path tracer sees: a ray hits one copy, the pair reflects once. These tests solve
+// the merged scene as the app does and check every USER face, copies included (each takes its
+// kept twin's radiosity), against the furnace's exact B = Eᵉ/(1 − ρ). Without the merge the fcr
+// test does not finish (above), and the progressive test fails by far (the slabs' gap faces
+// receive from both copies: slabs +2247%, measured in ProgressiveCoincidentCopies below).
 #include <gtest/gtest.h>
 
 #include <array>
@@ -29,7 +26,9 @@
 
 #include "fcr_test_trees.h"
 #include "radiosity/face_cluster_radiosity.h"
+#include "radiosity/progressive_radiosity.h"
 #include "radiosity_test_scenes.h"
+#include "scene/coincident_faces.h"
 
 namespace facerad::test {
 namespace {
@@ -75,50 +74,101 @@ Scene furnace_cube_with_copied_slabs(float reflectance, float emission_radiance,
   return scene;
 }
 
-TEST(FcrCoincidentCopies, DISABLED_CopiedSlabsAcrossAThinGapInAFurnaceStayAtTheExactRadiosity) {
-  // ρ = 0.85 as the hospital's furniture: above 1/(2F) ≈ 0.52, so doubled form factors in the
-  // 1 cm gap make the gap's faces gain light every sweep.
-  constexpr float kReflectance = 0.85f;
-  const Scene scene = furnace_cube_with_copied_slabs(kReflectance, 1.0f / kPi, 0.01f, 2);
-  const ClusterTree tree = balanced_cluster_tree(scene);
-  RayScene rays(scene.mesh);
-  FcrOptions options;
-  options.error = 1e-3;
-  const FcrResult r = solve_face_cluster_radiosity_detailed(scene, tree, rays, options);
-  const double exact = 1.0 / (1.0 - kReflectance);  // B = Eᵉ/(1 − ρ), Eᵉ = π·Le = 1 W/m²
-  const std::vector<Rgb> mean = object_mean_radiance(scene, r.solution);
-  std::printf("%zu links, %zu elements, reflected %.4g W\n", r.solution.stats.links, r.solution.stats.elements,
-              r.solution.stats.reflected_power);
+// Every user face's deviation from the exact furnace radiosity, per object (area-weighted mean of
+// B/B* − 1) and the worst face, printed; `user_radiosity` is per triangle of `scene`.
+struct FurnaceDeviation {
+  std::vector<double> object_mean;
   double worst_face = 0;
   size_t worst = 0;
+};
+
+FurnaceDeviation furnace_deviation(const Scene& scene, const std::vector<Rgb>& user_radiosity, double exact) {
+  FurnaceDeviation d;
+  std::vector<double> weighted(scene.objects.size(), 0.0), area(scene.objects.size(), 0.0);
   for (size_t f = 0; f < scene.mesh.triangle_count(); ++f) {
-    const double deviation = std::abs(double(r.solution.radiosity[f][0]) / exact - 1.0);
-    if (deviation > worst_face) worst_face = deviation, worst = f;
+    const double deviation = double(user_radiosity[f][0]) / exact - 1.0;
+    if (std::abs(deviation) > d.worst_face) d.worst_face = std::abs(deviation), d.worst = f;
+    weighted[scene.mesh.object[f]] += scene.mesh.area(f) * deviation;
+    area[scene.mesh.object[f]] += scene.mesh.area(f);
   }
   for (size_t o = 0; o < scene.objects.size(); ++o) {
-    const double deviation = double(mean[o][0]) * kPiD / exact - 1.0;
-    std::printf("  %-16s mean B/B* - 1 = %+.3f%%\n", scene.objects[o].name.c_str(), 100.0 * deviation);
-    // 5%: at ρ = 0.85 a furnace multiplies any per-bounce error by 1/(1 − ρ) = 6.7, so the 1%
-    // of the ρ = 0.5 furnace cube (test_fcr_physics.cpp, there ×2) becomes ~3%. Measured
-    // -1.9..-1.2% with the all-levels scaling described above (not landed). Not all of that is
-    // exactness: at 4 subdivisions without the copies the slabs are -13.5% (their rims).
-    EXPECT_NEAR(deviation, 0.0, 0.05) << scene.objects[o].name;
+    d.object_mean.push_back(weighted[o] / area[o]);
+    std::printf("  %-16s mean B/B* - 1 = %+.3f%%\n", scene.objects[o].name.c_str(), 100.0 * d.object_mean[o]);
   }
-  const Vec3f normal = scene.mesh.double_area_normal(worst).normalized();
-  std::printf("  worst face |B/B* - 1| = %.3f%% (%s, normal %.0f %.0f %.0f, B/B* %.3f)\n", 100.0 * worst_face,
-              scene.objects[scene.mesh.object[worst]].name.c_str(), normal.x(), normal.y(), normal.z(),
-              double(r.solution.radiosity[worst][0]) / exact);
-  // The reflected power of the exact solution is Σ A ρ B* (with B* on every face); a gaining
-  // solve exceeds it without bound. 5% as for the means. Measured 0.980 of it.
-  double area = 0;
-  for (size_t f = 0; f < scene.mesh.triangle_count(); ++f) area += scene.mesh.area(f);
-  const double exact_reflected = area * kReflectance * exact;
+  const Vec3f normal = scene.mesh.double_area_normal(d.worst).normalized();
+  std::printf("  worst face |B/B* - 1| = %.3f%% (%s, normal %.0f %.0f %.0f)\n", 100.0 * d.worst_face,
+              scene.objects[scene.mesh.object[d.worst]].name.c_str(), normal.x(), normal.y(), normal.z());
+  return d;
+}
+
+TEST(FcrCoincidentCopies, CopiedSlabsAcrossAThinGapInAFurnaceStayAtTheExactRadiosity) {
+  // ρ = 0.85 as the hospital's furniture: above 1/(2F) ≈ 0.52, so doubled form factors in the
+  // 1 cm gap would make the gap's faces gain light every sweep.
+  constexpr float kReflectance = 0.85f;
+  const Scene scene = furnace_cube_with_copied_slabs(kReflectance, 1.0f / kPi, 0.01f, 2);
+  const CoincidentMerge merge = merge_coincident_faces(scene);
+  // Each slab's 6 faces × 2 × 2² triangles appear twice: half of the 4 slab objects' triangles.
+  ASSERT_EQ(merge.dropped, size_t(2 * 6 * 2 * 4));
+  const Scene& merged = merge.scene;
+  const ClusterTree tree = balanced_cluster_tree(merged);
+  RayScene rays(merged.mesh);
+  FcrOptions options;
+  options.error = 1e-3;
+  const FcrResult r = solve_face_cluster_radiosity_detailed(merged, tree, rays, options);
+  std::vector<Rgb> user;
+  unmerge_coincident_faces(merge, r.solution.radiosity, user);
+  ASSERT_EQ(user.size(), scene.mesh.triangle_count());
+  const double exact = 1.0 / (1.0 - kReflectance);  // B = Eᵉ/(1 − ρ), Eᵉ = π·Le = 1 W/m²
+  std::printf("%zu links, %zu elements, reflected %.4g W\n", r.solution.stats.links, r.solution.stats.elements,
+              r.solution.stats.reflected_power);
+  const FurnaceDeviation d = furnace_deviation(scene, user, exact);
+  for (size_t o = 0; o < scene.objects.size(); ++o) {
+    // 5%: at ρ = 0.85 a furnace multiplies any per-bounce error by 1/(1 − ρ) = 6.7, so the 1%
+    // of the ρ = 0.5 furnace cube (test_fcr_physics.cpp, there ×2) becomes ~3%. A doubling copy
+    // would be far outside (the unmerged solve gains without bound, see the file comment).
+    // Measured: walls +0.99..+1.13%, slabs -0.93..-0.92% (232,030 links, 3.6 s).
+    EXPECT_NEAR(d.object_mean[o], 0.0, 0.05) << scene.objects[o].name;
+  }
+  // Copies carry exactly their kept twin's radiosity.
+  for (size_t f = 0; f < scene.mesh.triangle_count(); ++f)
+    EXPECT_TRUE((user[f] == user[merge.kept[f]]).all()) << f;
+  // The reflected power of the exact merged solution is Σ A ρ B* over the merged faces; a gaining
+  // solve exceeds it without bound. 5% as for the means. Measured 1.0091 of it.
+  const double exact_reflected = merged.mesh.total_area() * kReflectance * exact;
   std::printf("  reflected / exact reflected = %.4f\n", r.solution.stats.reflected_power / exact_reflected);
   EXPECT_LE(r.solution.stats.reflected_power, 1.05 * exact_reflected);
-  // Worst face 10%: measured 3.7% (a slab rim, all-levels scaling). At 4 subdivisions the rims are 48% dark, with or
-  // without the copies (fcr's thin-slab limit, not the copies'); this scene's 2 stays clear of
-  // that, so a gaining face (B/B* > 1.1) fails here.
-  EXPECT_LE(worst_face, 0.10);
+  EXPECT_GE(r.solution.stats.reflected_power, 0.95 * exact_reflected);
+  // Worst face 10%: the slab rims are fcr's thin-slab limit (at 4 subdivisions they are 48% dark
+  // with or without copies); at this scene's 2 they stay clear of it, so a gaining face
+  // (B/B* > 1.1) fails here. Measured 4.1% (the lower slab's top face, in the gap).
+  EXPECT_LE(d.worst_face, 0.10);
+}
+
+TEST(ProgressiveCoincidentCopies, CopiedSlabsAcrossAThinGapInAFurnaceStayAtTheExactRadiosity) {
+  // Progressive shooting on the same furnace, at ρ = 0.5 (each shot sweep costs O(patches²) rays;
+  // 0.5 is the furnace and needs ~10 sweeps to the threshold). Unmerged, a gap face
+  // receives the opposite slab's light from both of its copies (they shoot independently and do
+  // not see each other, cos = 0 in their common plane).
+  constexpr float kReflectance = 0.5f;
+  const Scene scene = furnace_cube_with_copied_slabs(kReflectance, 1.0f / kPi, 0.01f, 2);
+  const CoincidentMerge merge = merge_coincident_faces(scene);
+  RayScene rays(merge.scene.mesh);
+  ProgressiveOptions options;
+  options.ambient = false;  // the answer rests on the shot transport alone
+  options.threshold = 1e-3f;
+  const RadiositySolution s = solve_progressive_radiosity(merge.scene, rays, options);
+  std::vector<Rgb> user;
+  unmerge_coincident_faces(merge, s.radiosity, user);
+  ASSERT_EQ(user.size(), scene.mesh.triangle_count());
+  const double exact = 1.0 / (1.0 - kReflectance);
+  std::printf("%zu shots, %zu patches\n", s.stats.links, s.stats.elements);
+  const FurnaceDeviation d = furnace_deviation(scene, user, exact);
+  // 1%, every face: the furnace bound, which the furnace cube alone meets
+  // (test_progressive.cpp). Measured: objects -0.09..-0.03%, worst face 0.20%, 562 shots. The
+  // same solve on the unmerged scene (the copies shooting independently) measured slabs +2247%,
+  // walls +28..+37%, worst face +5652% (22,413 shots).
+  for (size_t o = 0; o < scene.objects.size(); ++o) EXPECT_NEAR(d.object_mean[o], 0.0, 0.01) << scene.objects[o].name;
+  EXPECT_LE(d.worst_face, 0.01);
 }
 
 }  // namespace
