@@ -396,7 +396,14 @@ TEST(MgfCompare, ClassroomFcrMatchesThePathTracerPerSurface) {
 }
 
 // DISABLED: the path tracer at 256 spp leaves every surface above the 1.5% noise bar (none is
-// judged), and fcr is still a little bright. With the near-contact occlusion rule
+// judged), and fcr is still a little bright. hosp.mgf includes its furniture again on top of
+// structure.mgf: 38,567 of its 77,622 triangles are coincident copies, which the radiosity
+// methods now solve once (scene/coincident_faces.h): at --error 1e-3 93,249 links in 6 rounds
+// instead of 138,712 in 7; the whole image's mean against the path tracer's went from
+// +10.3/+13.1/+11.7% (RGB) to +2.0/+5.3/+3.4% (measured before the near-contact occlusion
+// rule, at 8b44729 + the merge). With the rule and the merge (554ba57 + an uncommitted
+// volume-receiver change of the oracle, load ~5): fcr 5.8 s, path tracer 2.7 s wall; walls
+// +4.1%, floor +3.9%, ceiling +1.0%, rood -18.3%, none judged. With the near-contact occlusion rule
 // (refinement_oracle.h; measured at its commit, load ~4): fcr 10.1 s, path tracer 3.4 s wall;
 // walls (muur) +4.8% (±1.8%), floor (vloer) +5.3% (±2.1%), ceiling (plafond) +7.6% (±4.2%), rood
 // −17.8% (±7.4%), all not judged. Before that rule, measured at 40bcbc8 (load ~3): fcr 4.4 s, path
