@@ -97,7 +97,8 @@ std::string millions(double n) {
 }
 
 // Coincident copies of a surface (scene/coincident_faces.h) are one surface for radiosity: the
-// radiosity methods solve and display the merged scene, on its own ray scene. Nothing is copied
+// radiosity methods solve and display the merged scene, on its own ray scene (and so does the path
+// tracer, see render_pathtrace). Nothing is copied
 // when the scene has none. Not movable (the ray scene points into the merged mesh).
 struct MergedCopies {
   std::optional<CoincidentMerge> merge;
@@ -120,24 +121,32 @@ struct MergedCopies {
   MergedCopies(const MergedCopies&) = delete;
 };
 
+// The path tracer traces the merged scene too: a ray hits one copy of a coincident pair either
+// way, but next-event estimation would sample both copies of a copied emitter (a shadow ray to
+// one copy is not blocked by the other, which lies at the same distance) and count its direct
+// light twice against once for a bounce that hits it. Merged, every method sees one surface
+// with the same (lowest-index) material.
 MethodResult render_pathtrace(const RenderInputs& in) {
   PathTraceOptions options;
   options.samples_per_pixel = in.settings.spp;
   options.seed = in.settings.seed;
   options.progress = !in.settings.quiet;
   options.cancel = &cancel_flag();
-  PathTraceResult r = path_trace(in.scene, in.rays, in.camera, options);
   MethodResult out;
+  const MergedCopies merged(in, out);
+  PathTraceResult r = path_trace(*merged.scene, *merged.rays, in.camera, options);
   out.image = std::move(r.image);
   const RayCounts& rays = r.stats.rays;
-  out.metadata = {{"facerad:spp", std::to_string(options.samples_per_pixel)},
-                  {"facerad:seed", std::to_string(options.seed)},
-                  {"facerad:rays", std::to_string(rays.total())},
-                  {"facerad:russian_roulette_depth", std::to_string(options.russian_roulette_depth)}};
+  out.metadata.insert(out.metadata.end(),
+                      {{"facerad:spp", std::to_string(options.samples_per_pixel)},
+                       {"facerad:seed", std::to_string(options.seed)},
+                       {"facerad:rays", std::to_string(rays.total())},
+                       {"facerad:russian_roulette_depth", std::to_string(options.russian_roulette_depth)}});
   if (r.stats.tiles_done < r.stats.tiles_total)
     out.metadata.emplace_back("facerad:partial", std::to_string(r.stats.tiles_done) + " of " +
                                                      std::to_string(r.stats.tiles_total) + " tiles (interrupted)");
-  out.phase_seconds = {{"emitters", r.stats.setup_seconds}, {"pathtrace", r.stats.render_seconds}};
+  out.phase_seconds.insert(out.phase_seconds.end(),
+                           {{"emitters", r.stats.setup_seconds}, {"pathtrace", r.stats.render_seconds}});
   out.statistics.push_back("rays: " + millions(double(rays.total())) + " (primary " + millions(double(rays.primary)) +
                            ", bounce " + millions(double(rays.bounce)) + ", shadow " + millions(double(rays.shadow)) +
                            "), " + millions(r.stats.rays_per_second()) + " rays/s");

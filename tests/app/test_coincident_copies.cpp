@@ -23,7 +23,8 @@ using test::write_file;
 // one-sided lamp 0.5 × 0.5 m hanging at z = 1.7 facing down. The ceiling gets no direct light:
 // it is lit by what the floor and the walls reflect, so a floor whose copies both reflected
 // would show on the ceiling at once.
-fs::path write_room_with_copied_floor(const fs::path& dir) {
+// `copy_lamp` adds the lamp a second time too (after the floor's copy).
+fs::path write_room_with_copied_floor(const fs::path& dir, bool copy_lamp = false) {
   write_file(dir / "room.mtl",
              "newmtl wall\nKd 0.5 0.5 0.5\n"
              "newmtl floor\nKd 0.8 0.8 0.8\n"
@@ -51,6 +52,8 @@ fs::path write_room_with_copied_floor(const fs::path& dir) {
   quad("y2", "wall", {{0, 2, 0}, {2, 2, 0}, {2, 2, 2}, {0, 2, 2}});
   quad("lamp", "lamp", {{0.75f, 0.75f, 1.7f}, {0.75f, 1.25f, 1.7f}, {1.25f, 1.25f, 1.7f}, {1.25f, 0.75f, 1.7f}});
   quad("floor copy", "floor", {{0, 0, 0}, {2, 0, 0}, {2, 2, 0}, {0, 2, 0}});
+  if (copy_lamp)
+    quad("lamp copy", "lamp", {{0.75f, 0.75f, 1.7f}, {0.75f, 1.25f, 1.7f}, {1.25f, 1.25f, 1.7f}, {1.25f, 0.75f, 1.7f}});
   const fs::path path = dir / "room.obj";
   write_file(path, obj);
   return path;
@@ -99,7 +102,7 @@ TEST(CoincidentCopiesCli, RadiosityMatchesThePathTracerOnASceneWithACopiedFloor)
     const fs::path pt_out = dir / ("pt" + std::to_string(surface) + ".exr");
     const auto p = run_facerad(common + " -o '" + pt_out.string() + "' --method pathtrace --spp 256 --seed 3");
     ASSERT_EQ(p.exit_code, 0) << p.output;
-    EXPECT_EQ(p.output.find("coincident copies"), std::string::npos) << "the path tracer needs no merge";
+    EXPECT_NE(p.output.find("coincident copies: 2 triangles solved once"), std::string::npos) << p.output;
     const double reference = mean_luminance(pt_out);
     for (const char* method : {"fcr", "progressive"}) {
       const fs::path out = dir / (std::string(method) + std::to_string(surface) + ".exr");
@@ -124,6 +127,33 @@ TEST(CoincidentCopiesCli, RadiosityMatchesThePathTracerOnASceneWithACopiedFloor)
       EXPECT_NEAR(got / reference, 1.0, 0.05) << names[surface] << " " << method;
     }
   }
+}
+
+// A copied EMITTER: a ray hits one copy, but next-event estimation sampled both (a shadow ray
+// to one copy is not blocked by the other at the same distance), so the path tracer counted the
+// lamp's direct light twice. It traces the merged scene now: the floor under a lamp that is in
+// the file twice must look as under the lamp once.
+TEST(CoincidentCopiesCli, PathTracerCountsACopiedLampOnce) {
+  const fs::path once_dir = scratch_dir() / "once", twice_dir = scratch_dir() / "twice";
+  fs::create_directories(once_dir);
+  fs::create_directories(twice_dir);
+  const fs::path once = write_room_with_copied_floor(once_dir), twice = write_room_with_copied_floor(twice_dir, true);
+  double floor[2];
+  for (int k = 0; k < 2; ++k) {
+    const fs::path& scene = k == 0 ? once : twice;
+    const fs::path out = scene.parent_path() / "floor.exr";
+    const auto r = run_facerad("render '" + scene.string() + "' --width 16 --height 16 --camera 1.5,1.5,1,1.5,1.5,0,0,1,0,40" +
+                               " --method pathtrace --spp 256 --seed 3 -q -o '" + out.string() + "'");
+    ASSERT_EQ(r.exit_code, 0) << r.output;
+    EXPECT_EQ(metadata_value(out, "facerad:coincident_copies"), k == 0 ? "2" : "4");
+    floor[k] = mean_luminance(out);
+  }
+  std::printf("floor under the lamp once %.5f, twice %.5f (%+.2f%%)\n", floor[0], floor[1],
+              100.0 * (floor[1] / floor[0] - 1.0));
+  // The merged scenes are the same triangles in the same order with the same seed, so the images
+  // agree to rounding; 1% is far inside the error being guarded against (direct light is most of
+  // the floor's radiance, and counting it twice made the floor nearly twice as bright).
+  EXPECT_NEAR(floor[1] / floor[0], 1.0, 0.01);
 }
 
 }  // namespace
