@@ -1,0 +1,125 @@
+// Light must not reach the inside of a closed two-sided box. MGF furniture (the classroom's
+// chair and table legs, cupboards, table tops) is modelled as closed shells of two-sided faces:
+// split for fcr (scene/two_sided.h), every face becomes an outward front plus an inward twin 4ε
+// behind it, and the twins face a closed, unlit volume. In truth they receive nothing: E = 0
+// exactly. Light fcr delivers there is light the outside faces (and so the room) lose.
+#include <gtest/gtest.h>
+
+#include <array>
+#include <cstdio>
+#include <map>
+#include <string>
+
+#include "cluster/face_clustering.h"
+#include "radiosity/face_cluster_radiosity.h"
+#include "radiosity_test_scenes.h"
+#include "scene/mesh_topology.h"
+#include "scene/procedural_mesh.h"
+#include "scene/two_sided.h"
+
+namespace facerad::test {
+namespace {
+
+// The 4 × 4 × 3 m closed room (ρ 0.5), a 0.6 × 0.6 m lamp 1 cm under the ceiling facing down,
+// and closed two-sided boxes: a cupboard against a wall, a table top floating at 0.72 m, a box on
+// the floor, and 5 × 5 dark posts 1.5 × 1.5 × 45 cm (ρ 0.1: the classroom's chrome chair legs,
+// whose inner faces got as much light as their outer ones).
+Scene room_with_closed_boxes() {
+  Scene scene;
+  scene.path = "generated:room-with-closed-boxes";
+  const uint32_t wall = add_material(scene, "wall", Rgb::Constant(0.5f), Rgb::Zero());
+  const uint32_t lamp = add_material(scene, "lamp", Rgb::Constant(0.5f), Rgb::Constant(10.0f));
+  const uint32_t wood = add_material(scene, "wood", Rgb::Constant(0.6f), Rgb::Zero(), /*two_sided=*/true);
+  const uint32_t chrome = add_material(scene, "chrome", Rgb::Constant(0.1f), Rgb::Zero(), /*two_sided=*/true);
+  add_closed_room(scene, wall, 4);
+  const float z = kClosedRoomZ - 0.01f;
+  // Counter-clockwise seen from below: the lamp faces −z.
+  add_quad(scene, "lamp", {1.7f, 1.7f, z}, {1.7f, 2.3f, z}, {2.3f, 2.3f, z}, {2.3f, 1.7f, z}, lamp, 1);
+  add_surface_mesh(scene, "cupboard", make_box(Vec3f(0.0f, 1.0f, 0.0f), Vec3f(0.5f, 3.0f, 1.8f)), wood);
+  add_surface_mesh(scene, "table top", make_box(Vec3f(2.5f, 0.5f, 0.72f), Vec3f(3.7f, 1.3f, 0.75f)), wood);
+  add_surface_mesh(scene, "box", make_box(Vec3f(1.8f, 1.8f, 0.0f), Vec3f(2.2f, 2.2f, 0.4f)), wood);
+  constexpr float kPostWidth = 0.015f;
+  for (int i = 0; i < 5; ++i)
+    for (int j = 0; j < 5; ++j) {
+      const float x = 0.9f + 0.5f * float(i), y = 0.5f + 0.6f * float(j);  // clear of the other boxes
+      add_surface_mesh(scene, "post " + std::to_string(5 * i + j),
+                       make_box(Vec3f(x, y, 0.0f), Vec3f(x + kPostWidth, y + kPostWidth, 0.45f)), chrome);
+    }
+  return scene;
+}
+
+// DISABLED: fails on HEAD (the posts' inner faces get 0.165 of their outer faces' light, worst
+// post 0.755). Cause: a two-sided sheet and its inward twin have the same bounds and share a VOLUME
+// node; a link accepted there (its bound is tiny on a dark, small post) has V ≈ 0.5 (the far wall's
+// inner faces face the source but are hidden by the near wall; the near wall's inner faces turn
+// away and are not sampled), and the push gives every face of the node V·Ẽ: the inner faces as
+// much as the outer ones, the outer ones half of theirs. Classroom chair leg, diag2 at HEAD: its
+// links all end at the 16-face volume node (8 outer + 8 inner triangles) with V 0.33..0.67.
+// Tried: applying the near-contact receiver split (face_cluster_radiosity.cpp, decide) to every
+// partly visible volume receiver regardless of its bound: this test 0.165 -> 0.0054 (worst post
+// 0.095), links 11263 -> 11019, but MgfCompare classroom wit −4.1% -> −5.1% (fails its 5%);
+// restricting "near" to 8ε (a blocker right in front of a twin) never fires (0.153): the twins
+// that face the source are hidden by the far side of the object, not by their own sheet.
+TEST(FcrClosedBox, DISABLED_InsideOfClosedTwoSidedBoxesStaysDark) {
+  const Scene user = room_with_closed_boxes();
+  const TwoSidedSplit split = split_two_sided(user);
+  const Scene& scene = split.scene;
+  const ClusterTree tree = build_cluster_tree(scene.mesh, build_topology(scene.mesh));
+  RayScene rays(scene.mesh);
+  FcrOptions options;
+  // Coarser than the MGF comparison's 1e-3 (test_mgf_scenes.cpp): the classroom's ε is a fraction
+  // of 24 lamps' power, so its links to one chair are as coarse as these are to the posts.
+  options.error = 3e-3;
+  const FcrResult result = solve_face_cluster_radiosity_detailed(scene, tree, rays, options);
+  const TriangleMesh& mesh = scene.mesh;
+
+  // Irradiance from the solution, E_f = (B_f − Eᵉ_f)/ρ_f (every ρ here is > 0).
+  auto irradiance_power = [&](uint32_t f) {
+    const Material& m = scene.materials[mesh.material[f]];
+    return mesh.area(f) * (luminance(result.solution.radiosity[f]) - luminance(m.emitted_radiosity())) /
+           luminance(m.reflectance);
+  };
+  // Per box: Σ A·E over its outside faces and over their inward twins; `outside`, `inside`: the posts'.
+  std::map<std::string, std::array<double, 2>> boxes;
+  double outside = 0, inside = 0, emitted = 0, absorbed = 0;
+  for (uint32_t f = 0; f < mesh.triangle_count(); ++f) {
+    const Material& m = scene.materials[mesh.material[f]];
+    emitted += mesh.area(f) * luminance(m.emitted_radiosity());
+    absorbed += (1 - luminance(m.reflectance)) * irradiance_power(f);
+  }
+  for (uint32_t f = 0; f < split.user_triangle_count; ++f) {
+    const uint32_t twin = split.twin[f];
+    if (twin == kInvalidIndex) continue;
+    std::array<double, 2>& box = boxes[user.objects[user.mesh.object[f]].name];
+    box[0] += irradiance_power(f);
+    box[1] += irradiance_power(twin);
+    if (user.objects[user.mesh.object[f]].name.rfind("post", 0) != 0) continue;
+    outside += irradiance_power(f);
+    inside += irradiance_power(twin);
+  }
+  double worst = 0;
+  std::string worst_box;
+  for (const auto& [name, box] : boxes) {
+    if (box[1] / box[0] > worst) worst_box = name;
+    worst = std::max(worst, box[1] / box[0]);
+  }
+  std::printf("closed boxes: %zu links; the posts' inner faces receive %.3g of what their outer faces do (worst box: %s, %.3g); "
+              "absorbed %.5g W of %.5g emitted (%+.2f%%)\n",
+              result.links.size(), inside / outside, worst_box.c_str(), worst, absorbed, emitted,
+              100 * (absorbed / emitted - 1));
+  ASSERT_GT(outside, 0.0);
+  // Measured (ε 3e-3): 0.165 at HEAD; 0.0054 with the volume-receiver split tried above. 0.02 is
+  // 4× the latter; in truth the ratio is 0, and a both-sides receiver handing V·Ẽ to its hidden
+  // twins gives ≥ 0.1 at any V between 0.1 and 0.9.
+  EXPECT_LT(inside / outside, 0.02) << "light reaches the inside of closed boxes";
+  // Per box the worst is 0.755 at HEAD (a post whose links all stop at its both-sides volume node),
+  // 0.095 with the split tried (a post still lit through a coarser node holding several posts).
+  EXPECT_LT(worst, 0.25) << worst_box << ": light reaches its inside";
+  // Energy: in a closed room every emitted watt is absorbed somewhere. What fcr loses at this ε is
+  // the vector model's (measured −4.2% at HEAD, −4.3% with the split tried; −2.7% at ε 1e-3); 6% allows that
+  // and catches a leak that gives the inside faces the outside faces' light (~10% of emitted).
+  EXPECT_NEAR(absorbed / emitted, 1.0, 0.06);
+}
+
+}  // namespace
+}  // namespace facerad::test
