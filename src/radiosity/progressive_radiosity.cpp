@@ -147,7 +147,12 @@ struct ShotContext {
   const Patches* patches;
   const RayScene* rays;
   const std::vector<SurfaceSample>* receiver_points;  // receiver_samples per element
+  const std::vector<SurfaceSample>* patch_points;     // receiver_samples per patch
   float element_near_factor;
+  // Adaptive substructuring (see receiver_gather): a receiver gathers at its elements when the
+  // power this shot would misplace within it, kept as one radiosity, exceeds split_power
+  // (luminance W: element_split_power × the emitted power).
+  double split_power;
   int receiver_samples;
   int shooter_samples;
   float near_factor;
@@ -164,22 +169,29 @@ struct ShotContext {
   std::array<double, kMaxElementsPerPatch> cumulative_power;
   int powered_elements;
   int single_powered;
-  // Every element holds the same ΔB (an emitter, or a patch lit only from afar): the patch shoots
-  // as one, its data in slot 0 (points on the whole patch, Lambert's factor of the whole patch).
+  // Every element holds the same ΔB (an emitter, a patch that never split, or one element per
+  // patch): the patch shoots as one, its data in slot 0 (points on the whole patch, Lambert's
+  // factor of the whole patch, a_e = A_s/n).
   bool uniform;
 };
 
-// Σ_e ΔB_e F(x → e) over the shooter's elements at receiving point x (normal nr), with visibility.
-// n shooter points (≤ ctx.shooter_samples): each then stands for shooter_samples/n times the area.
-Rgb point_gather(const ShotContext& ctx, const SurfaceSample& x, const Vec3f& nr, int n, Pcg32& rng,
-                 size_t& rays_cast) {
+// What the n shooter points (≤ ctx.shooter_samples, drawn by power, see ShotContext) give a
+// receiving point x: the Wallace sum Σ_j ΔB_e a_e G_j v_j, and the G-weighted sums of all and of
+// the visible points' kernels, whose ratio is the visible fraction (the points carry equal power
+// Φ_s/n each, so the G-weighted fraction is the power-weighted one). Each point then stands for
+// shooter_samples/n times its area share.
+struct PointShot {
+  Rgb wallace = Rgb::Zero();
+  double kernel = 0.0, visible_kernel = 0.0;
+};
+
+PointShot shoot_points(const ShotContext& ctx, const SurfaceSample& x, const Vec3f& nr, int n, Pcg32& rng,
+                       size_t& rays_cast) {
   const Patches& p = *ctx.patches;
   const uint32_t s = ctx.shooter;
   const Vec3f& ns = p.normal[s];
-  const Vec3f& cs = p.centroid[s];
   const int K = p.elements_per_patch;
   const size_t first_element = size_t(s) * K;
-  if (!(ns.dot(x.position - cs) > 0.0f)) return Rgb::Zero();  // x behind the shooter: it emits nothing there
 
   // The n shooter points, drawn by power (see ShotContext), grouped by element.
   std::array<SurfaceSample, kMaxShooterSamples> samples;
@@ -213,8 +225,7 @@ Rgb point_gather(const ShotContext& ctx, const SurfaceSample& x, const Vec3f& nr
     }
   }
 
-  Rgb wallace = Rgb::Zero();
-  double kernel = 0.0, visible_kernel = 0.0;
+  PointShot shot;
   const float patch_area = p.area_m2[s];
   for (int j = 0; j < n; ++j) {
     const SurfaceSample& y = samples[j];
@@ -228,50 +239,102 @@ Rgb point_gather(const ShotContext& ctx, const SurfaceSample& x, const Vec3f& nr
     // a rare point of a dim element, whose disc is no bigger than the patch).
     const float share = share_scale * ctx.share_m2[e];
     const float g = (cos_r_times_r * cos_s_times_r / r2) / (kPi * r2 + std::min(share, patch_area));
-    kernel += g;
+    shot.kernel += g;
     ++rays_cast;
     if (segment_unoccluded(*ctx.rays, x, y)) {
-      visible_kernel += g;
-      wallace += ctx.carried[e] * (share_scale * g);
+      shot.visible_kernel += g;
+      shot.wallace += ctx.carried[e] * (share_scale * g);
     }
   }
-  const float near_distance = ctx.near_factor * p.radius_m[s];
-  if (!(near_distance > 0.0f && (x.position - cs).norm() < near_distance)) return wallace;
+  return shot;
+}
 
-  // Near the shooter the point-source sum is biased: Lambert's exact unoccluded factor of each
-  // element (clipped to x's horizon), times the visible fraction of the same points. They carry
-  // equal power Φ_s/n each, so the G-weighted fraction is the power-weighted one.
-  const Vec3d xd = x.position.cast<double>(), nd = nr.cast<double>();
+// Lambert's exact unoccluded Σ_e ΔB_e F(x → e) over the shooter's elements (the whole patch when
+// uniform), each clipped to x's horizon (normal nr); zero behind the one-sided shooter.
+Rgb exact_unoccluded(const ShotContext& ctx, const Vec3f& x, const Vec3f& nr) {
+  const Patches& p = *ctx.patches;
+  const uint32_t s = ctx.shooter;
+  if (!(p.normal[s].dot(x - p.centroid[s]) > 0.0f)) return Rgb::Zero();
+  const int K = p.elements_per_patch;
+  const Vec3d xd = x.cast<double>(), nd = nr.cast<double>();
   Rgb exact = Rgb::Zero();
   for (int e = 0; e < (ctx.uniform ? 1 : K); ++e) {
     if (ctx.share_m2[e] <= 0.0f) continue;
     std::array<Vec3d, 4> polygon;
-    int count = clip_to_horizon(ctx.uniform ? p.corners[s] : p.element_corners[first_element + e], xd, nd,
+    int count = clip_to_horizon(ctx.uniform ? p.corners[s] : p.element_corners[size_t(s) * K + e], xd, nd,
                                 polygon.data());
     if (count < 3) continue;
-    exact += ctx.shot_unshot[e] * float(std::max(0.0, point_polygon_form_factor(xd, nd, polygon.data(), count)));
+    const double f = point_polygon_form_factor(xd, nd, polygon.data(), count);
+    if (f > 0.0) exact += ctx.shot_unshot[e] * float(f);
   }
-  if ((exact <= 0.0f).all()) return Rgb::Zero();
-  double visible;
-  if (kernel > 0.0) {
-    visible = visible_kernel / kernel;
-  } else {
-    // Every point fell below x's horizon: one ray to the clipped patch's vertex mean.
-    std::array<Vec3d, 4> polygon;
-    int count = clip_to_horizon(p.corners[s], xd, nd, polygon.data());
-    if (count < 3) return Rgb::Zero();
-    Vec3d mean = Vec3d::Zero();
-    for (int k = 0; k < count; ++k) mean += polygon[k];
-    SurfaceSample y{(mean / count).cast<float>(), ns, p.triangle[s]};
-    ++rays_cast;
-    visible = segment_unoccluded(*ctx.rays, x, y) ? 1.0 : 0.0;
-  }
-  return exact * float(visible);
+  return exact;
 }
 
-// Gathers the shot into receiver patch r's elements: ΔB_e += ρ_r · mean over e's points of
-// Σ ΔB F (written to gathered[0..K)). False when the pair cannot exchange light.
-bool receiver_gather(const ShotContext& ctx, uint32_t r, Rgb* gathered, size_t& rays_cast) {
+// The visible fraction of the shooter seen from x: the kernel-weighted one of shot's points, or,
+// when every point fell below x's horizon, one ray to the horizon-clipped patch's vertex mean.
+double visible_fraction(const ShotContext& ctx, const SurfaceSample& x, const Vec3f& nr, const PointShot& shot,
+                        size_t& rays_cast) {
+  if (shot.kernel > 0.0) return shot.visible_kernel / shot.kernel;
+  const Patches& p = *ctx.patches;
+  const uint32_t s = ctx.shooter;
+  std::array<Vec3d, 4> polygon;
+  int count = clip_to_horizon(p.corners[s], x.position.cast<double>(), nr.cast<double>(), polygon.data());
+  if (count < 3) return 0.0;
+  Vec3d mean = Vec3d::Zero();
+  for (int k = 0; k < count; ++k) mean += polygon[k];
+  SurfaceSample y{(mean / count).cast<float>(), p.normal[s], p.triangle[s]};
+  ++rays_cast;
+  return segment_unoccluded(*ctx.rays, x, y) ? 1.0 : 0.0;
+}
+
+// Σ_e ΔB_e F(x → e) over the shooter's elements at receiving point x (normal nr), with visibility:
+// the Wallace sum, or, near the shooter (x within near_factor × its radius), where that
+// point-source sum is biased, Lambert's exact unoccluded factor times the visible fraction.
+Rgb point_gather(const ShotContext& ctx, const SurfaceSample& x, const Vec3f& nr, int n, Pcg32& rng,
+                 size_t& rays_cast) {
+  const Patches& p = *ctx.patches;
+  const uint32_t s = ctx.shooter;
+  if (!(p.normal[s].dot(x.position - p.centroid[s]) > 0.0f)) return Rgb::Zero();  // behind the shooter
+  const PointShot shot = shoot_points(ctx, x, nr, n, rng, rays_cast);
+  const float near_distance = ctx.near_factor * p.radius_m[s];
+  if (!(near_distance > 0.0f && (x.position - p.centroid[s]).norm() < near_distance)) return shot.wallace;
+  const Rgb exact = exact_unoccluded(ctx, x.position, nr);
+  if ((exact <= 0.0f).all()) return Rgb::Zero();
+  return exact * float(visible_fraction(ctx, x, nr, shot, rays_cast));
+}
+
+// How a receiver took a shot.
+enum class Gathered { kNone, kPatch, kElements };
+
+// Gathers the shot into receiver patch r: kElements writes each element's ΔB_e to gathered[0..K),
+// kPatch writes one ΔB for all of r's elements to gathered[0], kNone when the pair cannot
+// exchange light.
+//
+// Adaptive substructuring (Cohen et al. 1986, elements only where they matter). What r's
+// elements change is where r's next shot leaves from: a patch that keeps one ΔB re-shoots light
+// received on one part of it from its whole area (the ceiling spot above a lamp 2 cm below it,
+// which the lamp hides from the room, left through the parts the room sees). If r keeps the
+// shot's mean, the power placed on the wrong part of it is
+//     M = ½ ∫_r |ΔB(x) − ΔB̄_r| dA,   ΔB(x) = ρ_r Σ_e ΔB_e F(x → e) (unoccluded),
+// estimated at r's element points, M ≈ ½ ρ_r Σ_k A_k |ΔB_k − ΔB̄_r|, and the next bounce of M is
+// what goes wrong. So r gathers at its elements (each element's points with all n shooter
+// points and their own visibility) when M > split_power = element_split_power × Φ_emitted, an
+// error budget in the same absolute units as the stopping threshold, and once otherwise, at its
+// patch point(s) for all its elements, which stay equal: a patch that never splits shoots as
+// one, as in the solver without elements. Only receivers within element_near_factor × (the two
+// radii summed) of the shooter are considered: farther, F varies over r by ~2R_r/d of itself
+// (the 1/d² falloff) and the shot lights r smoothly. M counts the unoccluded variation only: a
+// shadow edge across a receiver stays unresolved, as without elements.
+//
+// One quadrature either way. Within that range the unoccluded factor is Lambert's at r's element
+// points whether r splits or not (their area mean when it does not), times the visible fraction
+// (the patch point's rays unsplit, each element point's split), and the M estimate reuses those
+// factors. r's row sum (Σ over shooters of its factors, 1 in a closed scene) then does not depend
+// on which shots split it: the patch centroid's factor for unsplit shots and the elements' for
+// split ones left the furnace 1.7% off, and a centroid-factor patch mean rescaling the split
+// elements put the 2 cm lamp room's floor at +61% (the centroid's factor is a poor mean of a
+// spot smaller than the patch).
+Gathered receiver_gather(const ShotContext& ctx, uint32_t r, Rgb* gathered, size_t& rays_cast) {
   const Patches& p = *ctx.patches;
   const uint32_t s = ctx.shooter;
   const Vec3f& ns = p.normal[s];
@@ -285,33 +348,74 @@ bool receiver_gather(const ShotContext& ctx, uint32_t r, Rgb* gathered, size_t& 
     ahead_of_shooter = std::max(ahead_of_shooter, ns.dot(p.corners[r][k] - cs));
     ahead_of_receiver = std::max(ahead_of_receiver, nr.dot(p.corners[s][k] - p.centroid[r]));
   }
-  if (ahead_of_shooter <= ctx.plane_tolerance_m || ahead_of_receiver <= ctx.plane_tolerance_m) return false;
+  if (ahead_of_shooter <= ctx.plane_tolerance_m || ahead_of_receiver <= ctx.plane_tolerance_m) return Gathered::kNone;
 
   Pcg32 rng(link_seed(s, r, ctx.shot), ctx.seed);
   const int K = p.elements_per_patch;
-  // Every element gathers at its own points, so that each point's form factors sum to what the
-  // enclosure gives it (a furnace stays exact: mixing patch-centroid and element-point factors
-  // does not). Near the shooter (centroids closer than element_near_factor × the radii summed:
-  // where a lamp 2 cm under a ceiling lights a spot smaller than a patch) each point gets all n
-  // shooter points; farther, where the shot's irradiance is smooth over the receiver, the patch's
-  // n points are split over its elements (n/K each, at least 1), the unsplit patch's ray count.
-  const float element_distance = ctx.element_near_factor * (p.radius_m[s] + p.radius_m[r]);
-  const bool near = (p.centroid[r] - cs).norm() < element_distance;
-  const int n = near ? ctx.shooter_samples : std::max(1, ctx.shooter_samples / K);
-  for (int k = 0; k < K; ++k) {
-    const size_t e = size_t(r) * K + k;
+  const int rs = ctx.receiver_samples;
+  const bool near = (p.centroid[r] - cs).norm() < ctx.element_near_factor * (p.radius_m[s] + p.radius_m[r]);
+  if (K == 1 || !near) {
     Rgb sum = Rgb::Zero();
-    for (int j = 0; j < ctx.receiver_samples; ++j)
-      sum += point_gather(ctx, (*ctx.receiver_points)[e * ctx.receiver_samples + j], nr, n, rng, rays_cast);
-    gathered[k] = p.reflectance[r] * sum / float(ctx.receiver_samples);
+    for (int j = 0; j < rs; ++j)
+      sum += point_gather(ctx, (*ctx.patch_points)[size_t(r) * rs + j], nr, ctx.shooter_samples, rng, rays_cast);
+    gathered[0] = p.reflectance[r] * sum / float(rs);
+    return Gathered::kPatch;
   }
-  return true;
+
+  // Lambert's factor at every element point, and per element (their mean) and for the patch.
+  const SurfaceSample* element_points = &(*ctx.receiver_points)[size_t(r) * K * rs];
+  std::array<Rgb, kMaxElementsPerPatch * kMaxReceiverSamples> exact;
+  std::array<Rgb, kMaxElementsPerPatch> element_exact;
+  Rgb patch_exact = Rgb::Zero();
+  for (int k = 0; k < K; ++k) {
+    element_exact[k] = Rgb::Zero();
+    for (int j = 0; j < rs; ++j) element_exact[k] += exact[k * rs + j] = exact_unoccluded(ctx, element_points[k * rs + j].position, nr);
+    element_exact[k] /= float(rs);
+    patch_exact += element_exact[k] * p.element_area_m2[size_t(r) * K + k];
+  }
+  patch_exact /= p.area_m2[r];
+  if ((patch_exact <= 0.0f).all()) return Gathered::kNone;  // no point of r sees the shooter's front
+  const double mean_luminance = luminance(patch_exact);
+  double deviation = 0.0;
+  for (int k = 0; k < K; ++k)
+    deviation += std::abs(double(luminance(element_exact[k])) - mean_luminance) * p.element_area_m2[size_t(r) * K + k];
+  const double misplaced = 0.5 * double(luminance(p.reflectance[r])) * deviation;
+
+  if (!(misplaced > ctx.split_power)) {
+    // Unsplit: the patch mean of each element point's factor times its own visible fraction, from
+    // the shooter points split over them (n/K each, at least 1): near a shooter the visibility
+    // varies over r with its factor (two slabs 1 cm apart in a furnace: the patch centroid's
+    // visibility for every element put a gap face 1.3% off, each element's own 0.3%).
+    const int m = std::max(1, ctx.shooter_samples / K);
+    Rgb sum = Rgb::Zero();
+    for (int k = 0; k < K; ++k)
+      for (int j = 0; j < rs; ++j) {
+        const SurfaceSample& x = element_points[k * rs + j];
+        if ((exact[k * rs + j] <= 0.0f).all()) continue;
+        const PointShot shot = shoot_points(ctx, x, nr, m, rng, rays_cast);
+        sum += exact[k * rs + j] * (p.element_area_m2[size_t(r) * K + k] * float(visible_fraction(ctx, x, nr, shot, rays_cast)));
+      }
+    gathered[0] = p.reflectance[r] * sum / (float(rs) * p.area_m2[r]);
+    return Gathered::kPatch;
+  }
+  for (int k = 0; k < K; ++k) {
+    Rgb sum = Rgb::Zero();
+    for (int j = 0; j < rs; ++j) {
+      const SurfaceSample& x = element_points[k * rs + j];
+      if ((exact[k * rs + j] <= 0.0f).all()) continue;
+      const PointShot shot = shoot_points(ctx, x, nr, ctx.shooter_samples, rng, rays_cast);
+      sum += exact[k * rs + j] * float(visible_fraction(ctx, x, nr, shot, rays_cast));
+    }
+    gathered[k] = p.reflectance[r] * sum / float(rs);
+  }
+  return Gathered::kElements;
 }
 
-std::string round_json(size_t shots, double unshot_fraction, size_t rays, double seconds) {
-  char buffer[160];
-  std::snprintf(buffer, sizeof buffer, "{\"shots\":%zu,\"unshot_fraction\":%.6g,\"rays\":%zu,\"seconds\":%.6g}",
-                shots, unshot_fraction, rays, seconds);
+std::string round_json(size_t shots, double unshot_fraction, size_t rays, size_t element_gathers, double seconds) {
+  char buffer[200];
+  std::snprintf(buffer, sizeof buffer,
+                "{\"shots\":%zu,\"unshot_fraction\":%.6g,\"rays\":%zu,\"element_gathers\":%zu,\"seconds\":%.6g}",
+                shots, unshot_fraction, rays, element_gathers, seconds);
   return buffer;
 }
 
@@ -403,20 +507,40 @@ RadiositySolution solve_progressive_radiosity(const Scene& scene, const RayScene
       sample_triangle(c[0], c[1], c[2], p.normal[i], p.triangle[i], rng, out);
     }
   });
+  // Receiver points per patch (where an unsplit patch gathers), chosen the same way; with one
+  // element per patch they are the element points.
+  std::vector<SurfaceSample> patch_points(n * receiver_samples);
+  tbb::parallel_for(size_t(0), n, [&](size_t i) {
+    std::span<SurfaceSample> out(&patch_points[i * receiver_samples], size_t(receiver_samples));
+    if (receiver_samples == 1) {
+      out[0] = {p.centroid[i], p.normal[i], p.triangle[i]};
+    } else {
+      Pcg32 rng(link_seed(i, i, 0x7265636569766572ULL), options.seed);
+      const auto& c = p.corners[i];
+      sample_triangle(c[0], c[1], c[2], p.normal[i], p.triangle[i], rng, out);
+    }
+  });
   solution.stats.phase_seconds.push_back({"mesh", mesh_timer.seconds()});
 
   Timer shoot_timer;
   // Per element: radiosity and unshot radiosity, both starting at the patch's emission.
   std::vector<Rgb> radiosity(ne), unshot(ne);
   for (size_t e = 0; e < ne; ++e) radiosity[e] = unshot[e] = p.emitted_radiosity[e / K];
+  // Per patch: its elements' unshot luminance power Σ ΔB_e A_e, kept up to date by the receivers
+  // (ΔB·A_s while the elements are equal, the same rounding as with one element per patch, so a
+  // solve in which no patch splits picks the same shooters as element_level 0).
+  std::vector<double> unshot_power(n, 0.0);
+  for (size_t i = 0; i < n; ++i) unshot_power[i] = double(luminance(p.emitted_radiosity[i])) * p.area_m2[i];
   double emitted_luminance = 0.0;
-  for (size_t e = 0; e < ne; ++e) emitted_luminance += double(luminance(unshot[e])) * p.element_area_m2[e];
+  for (size_t i = 0; i < n; ++i) emitted_luminance += unshot_power[i];
 
   ShotContext ctx{};
   ctx.patches = &p;
   ctx.rays = &rays;
   ctx.receiver_points = &receiver_points;
+  ctx.patch_points = &patch_points;
   ctx.element_near_factor = options.element_near_factor;
+  ctx.split_power = double(options.element_split_power) * emitted_luminance;
   ctx.receiver_samples = receiver_samples;
   ctx.shooter_samples = shooter_samples;
   ctx.near_factor = options.near_factor;
@@ -425,6 +549,7 @@ RadiositySolution solve_progressive_radiosity(const Scene& scene, const RayScene
   // A closed scene of reflectance 1 never converges; the guard bounds the run and says so.
   const size_t shot_cap = options.max_shots > 0 ? options.max_shots : std::max<size_t>(1000, 200 * n);
   std::atomic<size_t> total_rays{0};
+  std::atomic<size_t> element_gathers{0};  // (shot, receiver) pairs gathered at the elements
   size_t shots = 0;
   size_t next_record = 1;
   double unshot_fraction = emitted_luminance > 0.0 ? 1.0 : 0.0;
@@ -434,15 +559,13 @@ RadiositySolution solve_progressive_radiosity(const Scene& scene, const RayScene
       log_warning("progressive radiosity interrupted after " + std::to_string(shots) + " shots");
       break;
     }
-    // The shooter: the patch with most unshot power (its elements' sum). The O(elements) scan is
-    // negligible next to the shot's elements × samples rays.
+    // The shooter: the patch with most unshot power (its elements' sum). The O(patches) scan is
+    // negligible next to the shot's patches × samples rays.
     uint32_t shooter = 0;
     double best = -1.0, unshot_total = 0.0;
     for (size_t i = 0; i < n; ++i) {
-      double power = 0.0;
-      for (int k = 0; k < K; ++k) power += double(luminance(unshot[i * K + k])) * p.element_area_m2[i * K + k];
-      unshot_total += power;
-      if (power > best) best = power, shooter = uint32_t(i);
+      unshot_total += unshot_power[i];
+      if (unshot_power[i] > best) best = unshot_power[i], shooter = uint32_t(i);
     }
     unshot_fraction = unshot_total / emitted_luminance;
     if (unshot_fraction < options.threshold || best <= 0.0) break;
@@ -471,39 +594,50 @@ RadiositySolution solve_progressive_radiosity(const Scene& scene, const RayScene
       ctx.share_m2[k] = share;
       ctx.carried[k] = lum > 0.0 ? Rgb(ctx.shot_unshot[k] * share) : Rgb::Zero();
     }
-    ctx.uniform = K > 1 && ctx.powered_elements == K;
+    ctx.uniform = ctx.powered_elements == K;
     for (int k = 1; k < K && ctx.uniform; ++k) ctx.uniform = (ctx.shot_unshot[k] == ctx.shot_unshot[0]).all();
     if (ctx.uniform) {
       ctx.share_m2[0] = p.area_m2[shooter] / float(shooter_samples);
       ctx.carried[0] = ctx.shot_unshot[0] * ctx.share_m2[0];
       ctx.single_powered = 0;
     }
+    unshot_power[shooter] = 0.0;
     ctx.shot = shots;
     ctx.shooter = shooter;
     tbb::parallel_for(tbb::blocked_range<size_t>(0, n, 32), [&](const tbb::blocked_range<size_t>& range) {
-      size_t rays_cast = 0;
+      size_t rays_cast = 0, split_here = 0;
       std::array<Rgb, kMaxElementsPerPatch> gathered;
       // A shot of a big scene casts millions of rays; polled per block of receivers so that a
       // cancel takes effect within one block (the interrupted shot reaches only part of them).
       if (cancel_requested()) return;
       for (size_t r = range.begin(); r != range.end(); ++r) {
         if (r == shooter || (p.reflectance[r] <= 0.0f).all()) continue;
-        if (!receiver_gather(ctx, uint32_t(r), gathered.data(), rays_cast)) continue;
+        const Gathered how = receiver_gather(ctx, uint32_t(r), gathered.data(), rays_cast);
+        if (how == Gathered::kNone) continue;
+        if (how == Gathered::kPatch) {
+          std::fill(gathered.begin() + 1, gathered.begin() + K, gathered[0]);
+        } else {
+          ++split_here;
+        }
+        double power = how == Gathered::kPatch ? double(luminance(gathered[0])) * p.area_m2[r] : 0.0;
         for (int k = 0; k < K; ++k) {
           radiosity[r * K + k] += gathered[k];
           unshot[r * K + k] += gathered[k];
+          if (how == Gathered::kElements) power += double(luminance(gathered[k])) * p.element_area_m2[r * K + k];
         }
+        unshot_power[r] += power;
       }
       total_rays.fetch_add(rays_cast, std::memory_order_relaxed);
+      element_gathers.fetch_add(split_here, std::memory_order_relaxed);
     });
     ++shots;
     if (shots == next_record) {
       solution.stats.rounds_json.push_back(
-          round_json(shots, unshot_fraction, total_rays.load(), shoot_timer.seconds()));
+          round_json(shots, unshot_fraction, total_rays.load(), element_gathers.load(), shoot_timer.seconds()));
       next_record *= 2;
     }
   }
-  solution.stats.rounds_json.push_back(round_json(shots, unshot_fraction, total_rays.load(), shoot_timer.seconds()));
+  solution.stats.rounds_json.push_back(round_json(shots, unshot_fraction, total_rays.load(), element_gathers.load(), shoot_timer.seconds()));
 
   // Ambient (Cohen et al. 1988 §4): the unshot radiosity, spread uniformly and interreflected with
   // the scene's area-mean reflectance, added for display only (never shot).

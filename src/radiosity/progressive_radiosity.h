@@ -16,7 +16,11 @@
 // sub-triangle elements (element_level L), each with its own radiosity and unshot radiosity, and a
 // shooter's samples are drawn by its elements' unshot power (the derivation is at ShotContext in
 // the .cpp). A patch that kept one unshot radiosity shot light received on a small hidden spot
-// (a ceiling 2 cm above a lamp) from points spread over its whole area, letting it escape.
+// (a ceiling 2 cm above a lamp) from points spread over its whole area, letting it escape. The
+// elements are adaptive: a receiver gathers a shot at its elements only where the shot's radiosity
+// would vary across it enough to misplace more than element_split_power of the emitted power
+// (receiver_gather in the .cpp), and once at the patch otherwise, so a patch that never needed
+// its elements casts the rays it did without them.
 //
 // Output: RadiositySolution keeps one radiosity per input triangle and side, the area-weighted mean
 // of its patches' elements (exactly power-preserving: B·A of a triangle = Σ of its patches' B·A), so the
@@ -41,20 +45,31 @@ struct ProgressiveOptions {
   float threshold = 1e-3f;
   // Hard cap on shots (0: none beyond the threshold; progressive converges, so this is a guard).
   size_t max_shots = 0;
-  // Wallace samples on the shooter per receiving point of a patch near the shooter; a patch
-  // farther away (see element_near_factor) splits them over its elements, at least 1 each
-  // (clamped to [1, 64]).
+  // Wallace samples on the shooter per receiving point (clamped to [1, 64]).
   int shooter_samples = 16;
   // Receiving elements per patch: 4^element_level sub-triangles (regular midpoint subdivision),
   // each with its own radiosity and unshot radiosity (Cohen et al. 1986 substructuring); the patch
   // shoots from points drawn by its elements' unshot power. 0: the patch is its only element.
-  // Clamped to [0, 3].
+  // Clamped to [0, 3]. Elements are used adaptively (element_split_power): a shot is gathered at
+  // a receiver's elements only where it would vary across the patch enough to matter.
   int element_level = 2;
-  // Receiving patches whose centroid is nearer the shooter's than element_near_factor × (the two
-  // bounding radii summed) give every element point all shooter_samples; farther ones split them.
-  // Measured: 1 leaves the furnace test at 1.17% (over its 1%), 3 passes it; the near-contact room
-  // is fixed by either (floor −4.6%, walls −3.4% / −5.3% against the path tracer).
-  float element_near_factor = 3.0f;
+  // A receiving patch nearer the shooter than element_near_factor × (the two bounding radii
+  // summed, centroid to centroid) takes the shot's unoccluded factor from Lambert's formula at its
+  // element points (their area mean when it does not split), and gathers at its elements (each
+  // element point with all shooter_samples) when the power the shot would misplace within it,
+  // kept as one radiosity, exceeds element_split_power × the emitted power (luminance); otherwise,
+  // and always when farther, it gathers once at its patch point(s) and every element takes that
+  // value. Derivation at receiver_gather in the .cpp. Measured (furnace, 108 leaves, worst leaf):
+  // 1 → 1.63%, 1.25 → 1.08% (over the test's 1%), 1.5 → 0.90%, 2 → 0.75%, 3 → 0.49%; the Cornell
+  // box's CPU grows with it (Lambert at 16 points per near pair): 2 is the compromise.
+  float element_near_factor = 2.0f;
+  // Default 0: every receiver within element_near_factor splits. Measured: at 1e-5 the Cornell
+  // box at the app defaults costs 1.2-1.45x the element_level 0 CPU (243 element gathers) instead
+  // of ~4.5x, and the 2 cm lamp room is unchanged (floor -4.5%, walls -3.3%), but
+  // ProgressiveCoincidentCopies (slabs 1 cm apart in a furnace) fails, worst face 1.30-1.36%
+  // (0.29% at 0): the estimate of the misplaced power counts no visibility, and the gap faces'
+  // light varies by visibility. Until it does, the adaptive budget is opt-in.
+  float element_split_power = 0.0f;
   // Points per receiving element at which the form factor is evaluated (1: the centroid; more:
   // stratified points, averaged). Clamped to [1, 16].
   int receiver_samples = 1;

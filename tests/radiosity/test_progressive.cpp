@@ -5,6 +5,7 @@
 #include <tbb/parallel_for.h>
 
 #include <cmath>
+#include <cstdio>
 
 #include "radiosity/progressive_radiosity.h"
 #include "radiosity/visibility.h"
@@ -37,6 +38,7 @@ TEST(Progressive, FurnaceEveryLeafIsEmissionOverOneMinusReflectance) {
   ASSERT_EQ(s.radiosity.size(), scene.mesh.triangle_count());
   double worst = 0.0;
   for (const Rgb& b : s.radiosity) worst = std::max(worst, std::abs(double(b[0]) / 2.0 - 1.0));
+  std::printf("furnace: worst leaf %+.3f%% off, %zu rays\n", 100 * worst, s.stats.rays);
   // 1% (the bound): the per-receiver form-factor row sum must be within ~1% of 1 for
   // every patch, including those along the cube's edges where the near field dominates.
   EXPECT_LT(worst, 0.01) << "worst relative error of B over " << s.radiosity.size() << " leaves";
@@ -207,6 +209,34 @@ TEST(Progressive, OneSidedAndTwoSidedSources) {
     std::swap(flipped.mesh.indices[3 * t + 1], flipped.mesh.indices[3 * t + 2]);
   RadiositySolution s3 = solve(flipped, options);
   EXPECT_EQ(object_radiosity(flipped, s3, 1), 0.0);
+}
+
+TEST(Progressive, FurnaceStaysExactWhicheverShotsSplitTheReceivers) {
+  // Adaptive substructuring: a receiver near the shooter gathers at its elements only when the
+  // shot would misplace more than element_split_power of the emitted power within it, once for
+  // all of them otherwise, both with Lambert's factor at the element points. That one quadrature
+  // is what keeps each receiver's row sum at 1 in a closed scene, so the furnace must hold
+  // whether no shot splits (a budget no shot can exceed: the misplaced power is at most
+  // ρ_r Φ_s ≤ the emitted power), every near shot does (budget 0), or the default decides. The
+  // 1% is the furnace test's bound above; mixing the patch centroid's factor for unsplit shots
+  // with the elements' for split ones measured 1.7% here.
+  Scene scene = furnace_cube(0.5f, 1.0f / kPi, 3);
+  ProgressiveOptions options;
+  options.ambient = false;
+  options.threshold = 1e-3f;
+  options.shooter_samples = 16;
+  size_t rays_unsplit = 0, rays_split = 0;
+  for (float budget : {1.0f, 0.0f}) {
+    options.element_split_power = budget;
+    RadiositySolution s = solve(scene, options);
+    double worst = 0.0;
+    for (const Rgb& b : s.radiosity) worst = std::max(worst, std::abs(double(b[0]) / 2.0 - 1.0));
+    std::printf("furnace, split budget %g: worst leaf %+.3f%% off, %zu rays\n", budget, 100 * worst, s.stats.rays);
+    EXPECT_LT(worst, 0.01) << "split budget " << budget;
+    (budget > 0 ? rays_unsplit : rays_split) = s.stats.rays;
+  }
+  // The switch is live: splitting every near receiver casts each element point's own rays.
+  EXPECT_GT(rays_split, rays_unsplit);
 }
 
 TEST(Progressive, ReproducibleForAFixedSeed) {
