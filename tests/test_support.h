@@ -20,4 +20,8 @@ struct CommandResult {
 // Runs `facerad <args>` (args already shell-quoted as needed) and captures its output.
 CommandResult run_facerad(const std::string& args);
 
+// The mean over an image file's pixels of (R + G + B) / 3: a per-surface figure when the camera
+// sees one surface.
+double mean_luminance(const std::filesystem::path& image_path);
+
 }  // namespace facerad::test

@@ -14,6 +14,7 @@ namespace facerad {
 namespace {
 
 namespace fs = std::filesystem;
+using test::mean_luminance;
 using test::run_facerad;
 using test::scratch_dir;
 using test::write_file;
@@ -57,17 +58,6 @@ fs::path write_room_with_copied_floor(const fs::path& dir, bool copy_lamp = fals
   const fs::path path = dir / "room.obj";
   write_file(path, obj);
   return path;
-}
-
-double mean_luminance(const fs::path& exr) {
-  const Image image = read_image(exr);
-  double sum = 0.0;
-  for (int y = 0; y < image.height; ++y)
-    for (int x = 0; x < image.width; ++x) {
-      const Rgb c = image.rgb(x, y);
-      sum += (c[0] + c[1] + c[2]) / 3.0;
-    }
-  return sum / (double(image.width) * image.height);
 }
 
 std::string metadata_value(const fs::path& exr, const std::string& key) {

@@ -10,7 +10,6 @@
 #include "cluster/face_clustering.h"
 #include "radiosity/face_cluster_radiosity.h"
 #include "radiosity/visibility.h"
-#include "render/image_io.h"
 #include "scene/mesh_topology.h"
 #include "scene/ray_scene.h"
 #include "scene/scene_loader.h"
@@ -21,6 +20,7 @@ namespace facerad {
 namespace {
 
 namespace fs = std::filesystem;
+using test::mean_luminance;
 using test::run_facerad;
 using test::scratch_dir;
 using test::write_file;
@@ -206,7 +206,9 @@ TEST(TwoSided, FurnaceGivesEveryTwoSidedSideEmissionOverOneMinusReflectance) {
       if (m.two_sided) worst = std::max(worst, std::abs(double(back[t][c] / expected[c]) - 1.0));
     }
     sides += m.two_sided ? 2 : 1;
-    if (m.two_sided) EXPECT_GT(back[t].minCoeff(), 0.0f) << "back of " << t;
+    if (m.two_sided) {
+      EXPECT_GT(back[t].minCoeff(), 0.0f) << "back of " << t;
+    }
   }
   std::printf("two-sided furnace: %zu sides, worst |B (1 - rho) / Ee - 1| = %.5f (%zu links)\n", sides, worst,
               result.links.size());
@@ -230,17 +232,6 @@ fs::path write_divided_room(const fs::path& dir) {
   const fs::path path = dir / "divided.mgf";
   write_file(path, mgf.text);
   return path;
-}
-
-double mean_luminance(const fs::path& exr) {
-  const Image image = read_image(exr);
-  double sum = 0.0;
-  for (int y = 0; y < image.height; ++y)
-    for (int x = 0; x < image.width; ++x) {
-      const Rgb c = image.rgb(x, y);
-      sum += (c[0] + c[1] + c[2]) / 3.0;
-    }
-  return sum / (double(image.width) * image.height);
 }
 
 TEST(TwoSidedCli, FcrMatchesThePathTracerOnBothSidesOfATwoSidedPanel) {
