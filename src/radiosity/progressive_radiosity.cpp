@@ -492,33 +492,29 @@ RadiositySolution solve_progressive_radiosity(const Scene& scene, const RayScene
     log_warning("progressive radiosity on " + std::to_string(n) + " patches casts ~" +
                 std::to_string(n * size_t(shooter_samples)) + " rays per shot and needs several shots per patch");
 
-  // Receiver points per element: its centroid, or stratified points fixed for the whole solve.
+  // Receiver points per element: its centroid, or stratified points fixed for the whole solve
+  // (seeded by the element's index). Per patch (where an unsplit patch gathers) the same way; with
+  // one element per patch they are the element points.
+  const auto place_points = [&](size_t index, const Vec3f& centroid, const std::array<Vec3f, 3>& c, size_t patch,
+                                std::span<SurfaceSample> out) {
+    if (receiver_samples == 1) {
+      out[0] = {centroid, p.normal[patch], p.triangle[patch]};
+      return;
+    }
+    Pcg32 rng(link_seed(index, index, 0x7265636569766572ULL), options.seed);
+    sample_triangle(c[0], c[1], c[2], p.normal[patch], p.triangle[patch], rng, out);
+  };
   const int K = p.elements_per_patch;
   const size_t ne = p.element_count();
   std::vector<SurfaceSample> receiver_points(ne * receiver_samples);
   tbb::parallel_for(size_t(0), ne, [&](size_t e) {
-    const size_t i = e / K;
-    std::span<SurfaceSample> out(&receiver_points[e * receiver_samples], size_t(receiver_samples));
-    if (receiver_samples == 1) {
-      out[0] = {p.element_centroid[e], p.normal[i], p.triangle[i]};
-    } else {
-      Pcg32 rng(link_seed(e, e, 0x7265636569766572ULL), options.seed);
-      const auto& c = p.element_corners[e];
-      sample_triangle(c[0], c[1], c[2], p.normal[i], p.triangle[i], rng, out);
-    }
+    place_points(e, p.element_centroid[e], p.element_corners[e], e / K,
+                 std::span<SurfaceSample>(&receiver_points[e * receiver_samples], size_t(receiver_samples)));
   });
-  // Receiver points per patch (where an unsplit patch gathers), chosen the same way; with one
-  // element per patch they are the element points.
   std::vector<SurfaceSample> patch_points(n * receiver_samples);
   tbb::parallel_for(size_t(0), n, [&](size_t i) {
-    std::span<SurfaceSample> out(&patch_points[i * receiver_samples], size_t(receiver_samples));
-    if (receiver_samples == 1) {
-      out[0] = {p.centroid[i], p.normal[i], p.triangle[i]};
-    } else {
-      Pcg32 rng(link_seed(i, i, 0x7265636569766572ULL), options.seed);
-      const auto& c = p.corners[i];
-      sample_triangle(c[0], c[1], c[2], p.normal[i], p.triangle[i], rng, out);
-    }
+    place_points(i, p.centroid[i], p.corners[i], i,
+                 std::span<SurfaceSample>(&patch_points[i * receiver_samples], size_t(receiver_samples)));
   });
   solution.stats.phase_seconds.push_back({"mesh", mesh_timer.seconds()});
 
