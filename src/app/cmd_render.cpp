@@ -96,10 +96,10 @@ std::string millions(double n) {
   return buffer;
 }
 
-// Coincident copies of a surface (scene/coincident_faces.h) are one surface for radiosity: the
-// radiosity methods solve and display the merged scene, on its own ray scene (and so does the path
-// tracer, see render_pathtrace). Nothing is copied
-// when the scene has none. Not movable (the ray scene points into the merged mesh).
+// Coincident copies of a surface (scene/coincident_faces.h) are one surface: every method solves,
+// displays or traces the merged scene, on its own ray scene (render_pathtrace says why the path
+// tracer needs it too). Nothing is copied when the scene has none. Not movable (the ray scene
+// points into the merged mesh).
 struct MergedCopies {
   std::optional<CoincidentMerge> merge;
   std::optional<RayScene> merged_rays;
