@@ -1,30 +1,91 @@
 #!/usr/bin/env bash
 # README command 2: set up (packages + build) and run the whole test suite through ctest, then
-# the same suite again in an AddressSanitizer + UndefinedBehaviorSanitizer build (build-asan/),
-# where any sanitizer report fails the test that triggered it. CI (.ci/run) runs both stages.
-# Measured 2026-12-13 at ede4a0d: the sanitizer build 24 CPU-min, its ctest 16 CPU-min (about
-# 12 + 9 min on 2 idle cores), on top of the normal stage's ~7.5 min: ~30 min of CI's 90.
+# an AddressSanitizer + UndefinedBehaviorSanitizer build (build-asan/) runs every test except the
+# big physics-accuracy runs listed below (each repeats, at a larger size, code paths that smaller
+# sanitized tests already run); any sanitizer report fails the test that triggered it. CI (.ci/run)
+# runs both stages. Each stage prints its wall time and CPU seconds (user + sys of its children).
+# Figures: README's CI paragraph.
 #   FACERAD_SANITIZERS=0 scripts/test.sh   skips the sanitizer stage (for a quick local run).
-# Extra arguments go to both ctest runs (e.g. -R HostileMeshes).
+#   FACERAD_SANITIZE_ALL=1 scripts/test.sh runs the whole suite under the sanitizers too.
+# Extra arguments go to both ctest runs (e.g. -R HostileMeshes; an -E of yours replaces the
+# sanitizer stage's exclusions).
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+# cpu_now sets $cpu to the CPU seconds (user + sys) of this shell's finished children so far, from
+# bash's `times` (run here, not in a $(...) subshell, whose children's times start at zero).
+times_file="$(mktemp)"
+trap 'rm -f "$times_file"' EXIT
+cpu_now() {
+  times >"$times_file"
+  cpu=$(awk 'NR == 2 { t = 0; for (i = 1; i <= 2; ++i) { split($i, p, "m"); t += p[1] * 60 + p[2] } printf "%.0f", t }' "$times_file")
+}
+start=$SECONDS; cpu_now; cpu0=$cpu
 "$root/scripts/setup.sh"
-start=$SECONDS
+cpu_now; echo "test.sh: set-up and normal build took $((SECONDS - start)) s ($((cpu - cpu0)) CPU-s)" >&2
+start=$SECONDS; cpu0=$cpu
 (cd "$root/build" && ctest --output-on-failure -j 2 "$@")
-echo "test.sh: normal suite passed in $((SECONDS - start)) s" >&2
+cpu_now; echo "test.sh: normal suite passed in $((SECONDS - start)) s ($((cpu - cpu0)) CPU-s)" >&2
 
 [ "${FACERAD_SANITIZERS:-1}" = 0 ] && exit 0
 
 # Debug (assertions on) but -O1: at -O0 the path-tracer and radiosity tests run several times
-# slower under ASan, and -O1 keeps every sanitizer check and usable stack traces.
-start=$SECONDS
+# slower under ASan, and -O1 keeps every sanitizer check and usable stack traces. -g1 (line
+# tables only) instead of -g: stack traces keep their functions, files and lines, only local
+# variables' debug info goes, and it costs a quarter less CPU per file (test_hostile_meshes.cpp
+# 37.1 -> 27.3 CPU-s, object 16.6 -> 6.8 MB). Configured every run, so an older build-asan/
+# picks up these flags. No benchmarks: ctest runs none of them.
+start=$SECONDS; cpu_now; cpu0=$cpu
 asan_dir="${FACERAD_ASAN_BUILD_DIR:-$root/build-asan}"
-if [ ! -f "$asan_dir/CMakeCache.txt" ]; then
-  cmake -S "$root" -B "$asan_dir" -DCMAKE_BUILD_TYPE=Debug -DFACERAD_SANITIZE=ON -DFACERAD_BUILD_BENCH=OFF \
-    "-DCMAKE_CXX_FLAGS_DEBUG=-g -O1" >/dev/null
-fi
+cmake -S "$root" -B "$asan_dir" -DCMAKE_BUILD_TYPE=Debug -DFACERAD_SANITIZE=ON -DFACERAD_BUILD_BENCH=OFF \
+  "-DCMAKE_CXX_FLAGS_DEBUG=-g1 -O1" >/dev/null
 cmake --build "$asan_dir" -j "${FACERAD_JOBS:-2}"
-echo "test.sh: sanitizer build took $((SECONDS - start)) s" >&2
+cpu_now; echo "test.sh: sanitizer build took $((SECONDS - start)) s ($((cpu - cpu0)) CPU-s)" >&2
+
+# Not run under the sanitizers: the big physics-accuracy runs, each of which only repeats code
+# paths that a smaller test in this stage already runs under the sanitizers (named after it).
+# Seconds: the test under the sanitizers on a fresh clone of a23c900 under load (README).
+sanitizer_skips=(
+  # 189 s: near receivers gathering at their elements with Lambert's factor: ProgressiveCoincidentCopies
+  # (slabs 1 cm apart) and Progressive.FurnaceStaysExactWhicheverShotsSplitTheReceivers (both budgets).
+  'ProgressiveNearContact\.RoomMatchesThePathTracerAndTheLambertBound'
+  # 167 s: progressive on the Cornell box with patches smaller than its faces: ProgressiveDisplay.
+  # RenderCommandWritesTheProgressiveImage (the same box, --mesh-area patches, through the CLI).
+  'ProgressiveCornell\.SurfaceMeansMatchThePathTracer'
+  # 54 s: a solve with patches and one on subdivide_scene's triangles: ProgressiveDisplay.
+  # RenderCommandWritesTheProgressiveImage and .SubdivideSceneKeepsAreaObjectsAndBoundsPatchSize,
+  # Progressive.* (max_patch_area 0, the default).
+  'ProgressiveDisplay\.SolvingOnPatchesAgreesWithInternalPatches'
+  # 37 s: the same furnace, options and default split budget (0) as the budget-0 solve of
+  # Progressive.FurnaceStaysExactWhicheverShotsSplitTheReceivers: an exact repeat.
+  'Progressive\.FurnaceEveryLeafIsEmissionOverOneMinusReflectance'
+  # 105 s: final gather and smooth display on the Cornell box: Gather.ShadowUmbra*, .PacketRays*,
+  # .NoLightLeaksThroughAThinWall, GatherCurvedReceiver.*, Smooth.*.
+  'Gather\.CornellBoxMatchesThePathTracerBetterThanFlatAndSoDoesSmooth'
+  # 81 s: fcr's near-contact rule in the 2 cm lamp room: FcrNearContact.LampFacingTheCeiling* (the
+  # same room) and .TwoSidedLampOneMillimetreUnderTheCeilingOfAFurnaceKeepsTheBalance.
+  'FcrNearContact\.RoomMatchesThePathTracerAndTheLambertBound'
+  # 66 s + 51 s: ../shared MGF scenes through fcr and the path tracer: MgfSharedScenes.* load and
+  # tessellate the same files; fcr and the path tracer run on generated scenes in every other test.
+  'MgfCompare\.ClassroomFcrMatchesThePathTracerPerSurface'
+  'MgfCompare\.OfficeFcrMatchesThePathTracerPerSurface'
+  # 45 s: fcr on the Cornell box: Aov.LayersPresentSizedAndClusterIdsMatchTheClusterCommand (the
+  # same box, fcr through the CLI), FcrPhysics.*.
+  'FcrCornell\.SurfaceMeansMatchThePathTracerAndConverge'
+  # 44 s: fcr and the path tracer through the CLI on a two-sided panel: TwoSided.* (the split, the
+  # twins' shadows, the two-sided furnace), PathTracer.TwoSidedSurfacesReflectAndEmitOnBothSides,
+  # CliRender.* and HostileMeshes.* (both methods through the CLI).
+  'TwoSidedCli\.FcrMatchesThePathTracerOnBothSidesOfATwoSidedPanel'
+  # 35 s: fcr, progressive and the path tracer on a scene with a copied floor through the CLI:
+  # CoincidentCopiesCli.InfoCountsTheCopies and .PathTracerCountsACopiedLampOnce (the merge
+  # through the CLI), FcrCoincidentCopies, ProgressiveCoincidentCopies, CoincidentFaces.*.
+  'CoincidentCopiesCli\.RadiosityMatchesThePathTracerOnASceneWithACopiedFloor'
+  # 30 s: the volume hierarchy on the Cornell box: VolumeClustering.FurnaceEveryLeaf* (same solver)
+  # and .TreeCoversEveryFaceWithNestedRangesAndBoxes.
+  'VolumeClustering\.CornellSurfaceMeansMatchThePathTracer'
+)
+skip_regex="^($(IFS='|'; echo "${sanitizer_skips[*]}"))\$"
+skipped="${#sanitizer_skips[@]} physics-accuracy runs skipped"
+if [ "${FACERAD_SANITIZE_ALL:-0}" = 1 ]; then skip_regex='^$'; skipped="none skipped"; fi
 
 # Any report is fatal (halt_on_error; UBSan is also built with -fno-sanitize-recover). Leak
 # checking needs ptrace-free LeakSanitizer; some containers forbid it, so probe it first.
@@ -36,6 +97,6 @@ fi
 export ASAN_OPTIONS="halt_on_error=1:abort_on_error=0:detect_leaks=$leaks:detect_stack_use_after_return=1:strict_string_checks=1:check_initialization_order=1"
 export UBSAN_OPTIONS="halt_on_error=1:print_stacktrace=1"
 export LSAN_OPTIONS="suppressions=$root/scripts/lsan.supp:print_suppressions=0"
-start=$SECONDS
-(cd "$asan_dir" && ctest --output-on-failure -j 2 --timeout 1800 "$@")
-echo "test.sh: sanitizer suite passed in $((SECONDS - start)) s" >&2
+start=$SECONDS; cpu_now; cpu0=$cpu
+(cd "$asan_dir" && ctest --output-on-failure -j 2 --timeout 1800 -E "$skip_regex" "$@")
+cpu_now; echo "test.sh: sanitizer suite ($skipped) passed in $((SECONDS - start)) s ($((cpu - cpu0)) CPU-s)" >&2

@@ -26,10 +26,26 @@ std::vector<std::string> split_csv_line(const std::string& line) {
   return fields;
 }
 
+// The sanitizer stage of scripts/test.sh (AddressSanitizer; GCC defines __SANITIZE_ADDRESS__) runs
+// the same study smaller: 1k and 2k triangles (1k is the smallest round size the generator hits
+// within its 5%: 500 gives 380) at --error 5e-2 (progressive threshold 0.5). Progressive's shots
+// are nearly all of the cost (Release, a23c900 binary: 2k,4k at 1e-2 took 21.8 CPU-s, progressive
+// 20 of them; 1k,2k at 5e-2 3.2 CPU-s, 21 and 33 shots), so every method, row, column and plot
+// is still produced and checked, ~7x cheaper (the 2k,4k run took 209 s under the sanitizers).
+// Relative RMSE at 1k,2k, 5e-2 (same Release run): fcr 0.40/0.41, volume 0.78/0.77, progressive
+// 0.33/0.33, all under the 0.9 bound below.
+#if defined(__SANITIZE_ADDRESS__)
+constexpr bool kSanitized = true;
+#else
+constexpr bool kSanitized = false;
+#endif
+
 TEST(BenchScaling, TwoTinySizesAllMethodsWriteCsvAndPlots) {
   const auto dir = scratch_dir() / "scaling";
-  const auto r = run_facerad("bench scaling --scene museum --sizes 2k,4k --methods fcr,volume,progressive "
-                             "--budget 600 --ref-spp 4 --ref-size 40x30 --error 1e-2 --out '" +
+  const size_t small = kSanitized ? 1000 : 2000, large = kSanitized ? 2000 : 4000;
+  const std::string sizes = kSanitized ? "1k,2k" : "2k,4k", error = kSanitized ? "5e-2" : "1e-2";
+  const auto r = run_facerad("bench scaling --scene museum --sizes " + sizes + " --methods fcr,volume,progressive "
+                             "--budget 600 --ref-spp 4 --ref-size 40x30 --error " + error + " --out '" +
                              dir.string() + "'");
   ASSERT_EQ(r.exit_code, 0) << r.output;
   EXPECT_NE(r.output.find("bench scaling: fcr at"), std::string::npos) << "progress on stderr";
@@ -51,7 +67,7 @@ TEST(BenchScaling, TwoTinySizesAllMethodsWriteCsvAndPlots) {
     EXPECT_EQ(row[2], methods[i % 3]);
     EXPECT_EQ(row[3], "ok") << row[2] << " at " << row[0] << ": " << row[3];
     const size_t target = std::stoul(row[0]), triangles = std::stoul(row[1]);
-    EXPECT_EQ(target, i < 3 ? 2000u : 4000u);
+    EXPECT_EQ(target, i < 3 ? small : large);
     // The generator's documented tolerance: within 5% of the target.
     EXPECT_NEAR(double(triangles), double(target), 0.05 * double(target));
     for (size_t c = 4; c < row.size(); ++c) {
