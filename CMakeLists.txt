@@ -40,6 +40,13 @@ add_subdirectory(src/cluster)
 add_subdirectory(src/radiosity)
 add_subdirectory(src/render)
 add_subdirectory(src/app)
+# Unity builds (scripts/test.sh turns them on for its sanitizer build, -DCMAKE_UNITY_BUILD=ON): one
+# file's anonymous namespace merges with the others' of its unity batch, so files whose file-local
+# helpers repeat an earlier file's name (a "redefinition" error there) compile on their own.
+set_source_files_properties(${PROJECT_SOURCE_DIR}/src/scene/mgf_transform.cpp DIRECTORY src/scene
+                            PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)  # parse_double, as mgf_parser.cpp
+set_source_files_properties(${PROJECT_SOURCE_DIR}/src/app/cmd_compare.cpp DIRECTORY src/app
+                            PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)  # same_path, as cmd_cluster.cpp
 
 if(FACERAD_BUILD_TESTS)
   enable_testing()

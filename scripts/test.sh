@@ -32,12 +32,16 @@ cpu_now; echo "test.sh: normal suite passed in $((SECONDS - start)) s ($((cpu - 
 # slower under ASan, and -O1 keeps every sanitizer check and usable stack traces. -g1 (line
 # tables only) instead of -g: stack traces keep their functions, files and lines, only local
 # variables' debug info goes, and it costs a quarter less CPU per file (test_hostile_meshes.cpp
-# 37.1 -> 27.3 CPU-s, object 16.6 -> 6.8 MB). Configured every run, so an older build-asan/
-# picks up these flags. No benchmarks: ctest runs none of them.
+# 37.1 -> 27.3 CPU-s, object 16.6 -> 6.8 MB; face_cluster_radiosity.cpp 44.9 -> 27.5). A unity
+# build (batches of 8 files per target; the headers, gtest's and Eigen's above all, parsed once
+# per batch: three tests/render files 37.9 -> 22.6 CPU-s at -g1); files whose file-local helpers
+# clash with a batch neighbour's are listed in the CMakeLists.txt files (SKIP_UNITY_BUILD_INCLUSION).
+# Configured every run, so an older build-asan/ picks up these flags. No benchmarks: ctest runs
+# none of them.
 start=$SECONDS; cpu_now; cpu0=$cpu
 asan_dir="${FACERAD_ASAN_BUILD_DIR:-$root/build-asan}"
 cmake -S "$root" -B "$asan_dir" -DCMAKE_BUILD_TYPE=Debug -DFACERAD_SANITIZE=ON -DFACERAD_BUILD_BENCH=OFF \
-  "-DCMAKE_CXX_FLAGS_DEBUG=-g1 -O1" >/dev/null
+  -DCMAKE_UNITY_BUILD=ON "-DCMAKE_CXX_FLAGS_DEBUG=-g1 -O1" >/dev/null
 cmake --build "$asan_dir" -j "${FACERAD_JOBS:-2}"
 cpu_now; echo "test.sh: sanitizer build took $((SECONDS - start)) s ($((cpu - cpu0)) CPU-s)" >&2
 
