@@ -318,51 +318,6 @@ class FcrSolver {
   std::vector<Decision> decisions_;
   std::vector<Link> accepted_;
   std::vector<uint32_t> receiver_starts_;  // CSR over links_ grouped by receiver
-  // Per receiver group of links_: the factor its gathered Ẽ is scaled by, 1 unless a planar
-  // receiver's links cover more than its hemisphere (set_coverage_scales).
-  std::vector<float> coverage_scale_;
-
-  // The form factor a planar receiver r (normal n) has to the source of `link`: the irradiance
-  // n·Ẽ the link adds per unit radiosity of its source (B = 1 on every face of the source). For a
-  // polygon link that is n·(V·Φ̄); for a point link from a cluster of vector area N and area A,
-  // the intensity max(0, N·d̂) + (A − |N|)/4 (vector_transfer.h: cluster_intensity_pi with
-  // P⃗ = N, S = A) times gain·(n·(−d̂)); an isotropic cluster radiates A/4.
-  float planar_form_factor(const Link& link, const Vec3f& n) const {
-    if (link.kind == LinkKind::kPolygon) return std::max(0.0f, n.dot(link.vector));
-    const ElementMoments& m = h_.moments[link.source];
-    const float intensity =
-        isotropic_ ? 0.25f * m.area_m2 : cluster_intensity_pi(m.vector_area, link.vector, source_remainder(m.area_m2, m.vector_area));
-    return std::max(0.0f, link.gain * intensity * n.dot(-link.vector));
-  }
-
-  // The form factors from a point of a planar face to all that surrounds it sum to at most 1 (the
-  // projected hemisphere, π, over π): whatever the occlusion, light arriving at a face covers its
-  // hemisphere at most once. A receiver whose own links add up to F > 1 has sources that overlap
-  // in its view where the visibility rays cannot say which is in front: coincident surfaces (the
-  // MGF hospital includes every piece of furniture twice, once from structure.mgf and once from
-  // hosp.mgf: 77k of its 155k triangles are exact copies), or interpenetrating ones. Both copies
-  // then light the receiver fully (V = 1: a ray leaving one copy starts on the other and never
-  // meets it), so each face of a thin slab of reflectance ρ between copies gets 2ρF of its
-  // neighbour's radiosity: a gain of 2 · 0.85 · 0.97 = 1.65 per Jacobi sweep at the hospital's
-  // 1 cm thick tabletop (the divergence that reverted 9711b1b), where the path tracer, whose ray
-  // hits one copy, sees F. Scaling such a receiver's links by 1/F gives each overlapping source its
-  // share of the hemisphere (exact in the mean for coincident copies of one material) and bounds
-  // the receiver's gain by ρ < 1, so no face can amplify the light it gets. Receivers with F ≤ 1
-  // are untouched (every non-overlapping scene: the exact polygon form factors of a closed
-  // enclosure sum to 1). Only a face's own links are summed: those of its ancestors are pushed as
-  // vector sums and their per-face share is not known here.
-  void set_coverage_scales() {
-    const size_t groups = receiver_starts_.size() - 1;
-    coverage_scale_.assign(groups, 1.0f);
-    tbb::parallel_for(size_t(0), groups, [&](size_t g) {
-      const uint32_t r = links_[receiver_starts_[g]].receiver;
-      if (!is_planar(h_.kind[r])) return;
-      const Vec3f& n = h_.face_normal[h_.node[r]];
-      double coverage = 0;
-      for (uint32_t i = receiver_starts_[g]; i < receiver_starts_[g + 1]; ++i) coverage += planar_form_factor(links_[i], n);
-      if (coverage > 1.0) coverage_scale_[g] = float(1.0 / coverage);
-    });
-  }
   std::vector<ChannelVectors> gathered_, total_, power_;
   // The front part of gathered_ / total_: links that face every face of the element they arrive
   // at (see solve()); total_ − front_total_ is the part that may cancel.
@@ -475,7 +430,6 @@ bool FcrSolver::refine(float epsilon, bool first, RoundRecord& record) {
   for (size_t i = 0; i < links_.size(); ++i)
     if (i == 0 || links_[i].receiver != links_[i - 1].receiver) receiver_starts_.push_back(uint32_t(i));
   receiver_starts_.push_back(uint32_t(links_.size()));
-  set_coverage_scales();
   return refined;
 }
 
@@ -594,8 +548,6 @@ size_t FcrSolver::solve(double& reflected_power) {
                 shares[c] += metric[c].share(one[c]);
             }
         }
-        if (planar && coverage_scale_[g] < 1.0f)
-          for (int c = 0; c < 3; ++c) sum[c] *= coverage_scale_[g];
         gathered_[r] = sum;
         // A planar receiver's links all face it (make_link), so all of them are front.
         front_gathered_[r] = planar ? sum : front_sum;

@@ -4,11 +4,12 @@
 // ray leaving one starts on the other), so a receiver facing them got the full form factor from
 // each, and where two copied surfaces face each other across a thin gap (a tabletop over a frame,
 // 1 cm) every face got 2ρF of its neighbour per Jacobi sweep: 1.65 at the hospital's ρ = 0.85, a
-// solve that grew without bound. set_coverage_scales (face_cluster_radiosity.cpp) scales a planar
-// receiver's own links whose form factors sum past 1, which let the hospital converge, but not
-// this furnace: the copies' light also arrives through ancestors' links and at cluster leaves
-// (solving the copies as they are, the refinement of the gaining solution ended in bad_alloc
-// after 47 s without the scaling and had not finished after 110 s with it).
+// solve that grew without bound. A guard in the gather that scaled a planar receiver's own links
+// whose form factors summed past 1 (set_coverage_scales, removed since: with the copies merged
+// it changed nothing measurable, museum 10k image RMSE 0, hospital 4e-8) let the hospital converge, but not this furnace: the copies' light also
+// arrives through ancestors' links and at cluster leaves (solving the copies as they are, the
+// refinement of the gaining solution ended in bad_alloc after 47 s without the scaling and had
+// not finished after 110 s with it).
 //
 // Now the radiosity methods solve a merged scene in which each group of copies is one triangle
 // (scene/coincident_faces.h; `facerad render` does this for fcr, volume and progressive), which
