@@ -270,11 +270,12 @@ Rgb exact_unoccluded(const ShotContext& ctx, const Vec3f& x, const Vec3f& nr) {
   return exact;
 }
 
-// The visible fraction of the shooter seen from x: the kernel-weighted one of shot's points, or,
-// when every point fell below x's horizon, one ray to the horizon-clipped patch's vertex mean.
-double visible_fraction(const ShotContext& ctx, const SurfaceSample& x, const Vec3f& nr, const PointShot& shot,
-                        size_t& rays_cast) {
-  if (shot.kernel > 0.0) return shot.visible_kernel / shot.kernel;
+// The visible fraction of the shooter seen from x: the kernel-weighted one of shooter points
+// (kernel sums of PointShot, possibly pooled over several draws), or, when every point fell below
+// x's horizon, one ray to the horizon-clipped patch's vertex mean.
+double visible_fraction(const ShotContext& ctx, const SurfaceSample& x, const Vec3f& nr, double kernel,
+                        double visible_kernel, size_t& rays_cast) {
+  if (kernel > 0.0) return visible_kernel / kernel;
   const Patches& p = *ctx.patches;
   const uint32_t s = ctx.shooter;
   std::array<Vec3d, 4> polygon;
@@ -285,6 +286,11 @@ double visible_fraction(const ShotContext& ctx, const SurfaceSample& x, const Ve
   SurfaceSample y{(mean / count).cast<float>(), p.normal[s], p.triangle[s]};
   ++rays_cast;
   return segment_unoccluded(*ctx.rays, x, y) ? 1.0 : 0.0;
+}
+
+double visible_fraction(const ShotContext& ctx, const SurfaceSample& x, const Vec3f& nr, const PointShot& shot,
+                        size_t& rays_cast) {
+  return visible_fraction(ctx, x, nr, shot.kernel, shot.visible_kernel, rays_cast);
 }
 
 // Σ_e ΔB_e F(x → e) over the shooter's elements at receiving point x (normal nr), with visibility:
@@ -323,8 +329,9 @@ enum class Gathered { kNone, kPatch, kElements };
 // patch point(s) for all its elements, which stay equal: a patch that never splits shoots as
 // one, as in the solver without elements. Only receivers within element_near_factor × (the two
 // radii summed) of the shooter are considered: farther, F varies over r by ~2R_r/d of itself
-// (the 1/d² falloff) and the shot lights r smoothly. M counts the unoccluded variation only: a
-// shadow edge across a receiver stays unresolved, as without elements.
+// (the 1/d² falloff) and the shot lights r smoothly. M counts the visibility too: each element
+// point's factor is Lambert's times its own visible fraction (from n/K shooter points, the rays
+// an unsplit near receiver casts anyway), so a shadow edge across a near receiver splits it.
 //
 // One quadrature either way. Within that range the unoccluded factor is Lambert's at r's element
 // points whether r splits or not (their area mean when it does not), times the visible fraction
@@ -362,49 +369,77 @@ Gathered receiver_gather(const ShotContext& ctx, uint32_t r, Rgb* gathered, size
     return Gathered::kPatch;
   }
 
-  // Lambert's factor at every element point, and per element (their mean) and for the patch.
+  // Lambert's factor at every element point, and its area mean over the patch.
   const SurfaceSample* element_points = &(*ctx.receiver_points)[size_t(r) * K * rs];
+  const float* element_area = &p.element_area_m2[size_t(r) * K];
   std::array<Rgb, kMaxElementsPerPatch * kMaxReceiverSamples> exact;
-  std::array<Rgb, kMaxElementsPerPatch> element_exact;
   Rgb patch_exact = Rgb::Zero();
-  for (int k = 0; k < K; ++k) {
-    element_exact[k] = Rgb::Zero();
-    for (int j = 0; j < rs; ++j) element_exact[k] += exact[k * rs + j] = exact_unoccluded(ctx, element_points[k * rs + j].position, nr);
-    element_exact[k] /= float(rs);
-    patch_exact += element_exact[k] * p.element_area_m2[size_t(r) * K + k];
-  }
-  patch_exact /= p.area_m2[r];
-  if ((patch_exact <= 0.0f).all()) return Gathered::kNone;  // no point of r sees the shooter's front
-  const double mean_luminance = luminance(patch_exact);
-  double deviation = 0.0;
   for (int k = 0; k < K; ++k)
-    deviation += std::abs(double(luminance(element_exact[k])) - mean_luminance) * p.element_area_m2[size_t(r) * K + k];
+    for (int j = 0; j < rs; ++j)
+      patch_exact += (exact[k * rs + j] = exact_unoccluded(ctx, element_points[k * rs + j].position, nr)) * element_area[k];
+  if ((patch_exact <= 0.0f).all()) return Gathered::kNone;  // no point of r sees the shooter's front
+
+  // Every element point's visible fraction from m = n/K shooter points (at least 1), so that the
+  // unsplit patch costs the n rays per receiving point a far one does. The kernel sums are kept:
+  // a split pools them with the rest of its n points instead of casting these again.
+  const int n = ctx.shooter_samples;
+  const int m = std::max(1, n / K);
+  std::array<double, kMaxElementsPerPatch * kMaxReceiverSamples> kernel, visible_kernel;
+  std::array<float, kMaxElementsPerPatch * kMaxReceiverSamples> visible;
+  std::array<Rgb, kMaxElementsPerPatch> element_gather;
+  Rgb patch_gather = Rgb::Zero();
+  for (int k = 0; k < K; ++k) {
+    element_gather[k] = Rgb::Zero();
+    for (int j = 0; j < rs; ++j) {
+      const int i = k * rs + j;
+      kernel[i] = visible_kernel[i] = 0.0;
+      visible[i] = 0.0f;
+      if ((exact[i] <= 0.0f).all()) continue;
+      const SurfaceSample& x = element_points[i];
+      const PointShot shot = shoot_points(ctx, x, nr, m, rng, rays_cast);
+      kernel[i] = shot.kernel, visible_kernel[i] = shot.visible_kernel;
+      visible[i] = float(visible_fraction(ctx, x, nr, shot, rays_cast));
+      element_gather[k] += exact[i] * visible[i];
+    }
+    element_gather[k] /= float(rs);
+    patch_gather += element_gather[k] * element_area[k];
+  }
+  patch_gather /= p.area_m2[r];
+
+  // The misplaced power M of the shot kept as r's mean, from the element values WITH their
+  // visibility: where a shadow, not the geometry, makes the shot vary across r (the gap faces of
+  // two slabs 1 cm apart, lit through the rim), the element points disagree in V and M sees it;
+  // the unoccluded factors alone saw a uniform receiver there and kept it as one (a gap face
+  // 1.30% off in ProgressiveCoincidentCopies at element_split_power 1e-5), or split one whose
+  // geometric variation the shadow hid. With m = 1 ray a point's V is 0 or 1, so a penumbra
+  // overstates M: it errs toward splitting, which costs rays, never accuracy.
+  const double mean_luminance = luminance(patch_gather);
+  double deviation = 0.0;
+  for (int k = 0; k < K; ++k) deviation += std::abs(double(luminance(element_gather[k])) - mean_luminance) * element_area[k];
   const double misplaced = 0.5 * double(luminance(p.reflectance[r])) * deviation;
 
   if (!(misplaced > ctx.split_power)) {
-    // Unsplit: the patch mean of each element point's factor times its own visible fraction, from
-    // the shooter points split over them (n/K each, at least 1): near a shooter the visibility
-    // varies over r with its factor (two slabs 1 cm apart in a furnace: the patch centroid's
-    // visibility for every element put a gap face 1.3% off, each element's own 0.3%).
-    const int m = std::max(1, ctx.shooter_samples / K);
-    Rgb sum = Rgb::Zero();
-    for (int k = 0; k < K; ++k)
-      for (int j = 0; j < rs; ++j) {
-        const SurfaceSample& x = element_points[k * rs + j];
-        if ((exact[k * rs + j] <= 0.0f).all()) continue;
-        const PointShot shot = shoot_points(ctx, x, nr, m, rng, rays_cast);
-        sum += exact[k * rs + j] * (p.element_area_m2[size_t(r) * K + k] * float(visible_fraction(ctx, x, nr, shot, rays_cast)));
-      }
-    gathered[0] = p.reflectance[r] * sum / (float(rs) * p.area_m2[r]);
+    // Unsplit: the patch mean of each element point's factor times its own visible fraction
+    // (each element's own, not the patch centroid's: near a shooter the visibility varies over r
+    // with its factor; for two slabs 1 cm apart in a furnace the centroid's visibility for every
+    // element put a gap face 1.3% off, each element's own 0.3%).
+    gathered[0] = p.reflectance[r] * patch_gather;
     return Gathered::kPatch;
   }
+  // Split: every element point with all n shooter points, the m above pooled with n − m more.
   for (int k = 0; k < K; ++k) {
     Rgb sum = Rgb::Zero();
     for (int j = 0; j < rs; ++j) {
-      const SurfaceSample& x = element_points[k * rs + j];
-      if ((exact[k * rs + j] <= 0.0f).all()) continue;
-      const PointShot shot = shoot_points(ctx, x, nr, ctx.shooter_samples, rng, rays_cast);
-      sum += exact[k * rs + j] * float(visible_fraction(ctx, x, nr, shot, rays_cast));
+      const int i = k * rs + j;
+      if ((exact[i] <= 0.0f).all()) continue;
+      float v = visible[i];
+      if (n > m) {
+        const SurfaceSample& x = element_points[i];
+        const PointShot more = shoot_points(ctx, x, nr, n - m, rng, rays_cast);
+        const double pooled = kernel[i] + more.kernel;
+        if (pooled > 0.0) v = float((visible_kernel[i] + more.visible_kernel) / pooled);
+      }
+      sum += exact[i] * v;
     }
     gathered[k] = p.reflectance[r] * sum / float(rs);
   }

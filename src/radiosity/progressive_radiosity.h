@@ -63,13 +63,14 @@ struct ProgressiveOptions {
   // 1 → 1.63%, 1.25 → 1.08% (over the test's 1%), 1.5 → 0.90%, 2 → 0.75%, 3 → 0.49%; the Cornell
   // box's CPU grows with it (Lambert at 16 points per near pair): 2 is the compromise.
   float element_near_factor = 2.0f;
-  // Default 0: every receiver within element_near_factor splits. Measured: at 1e-5 the Cornell
-  // box at the app defaults costs 1.2-1.45x the element_level 0 CPU (243 element gathers) instead
-  // of ~4.5x, and the 2 cm lamp room is unchanged (floor -4.5%, walls -3.3%), but
-  // ProgressiveCoincidentCopies (slabs 1 cm apart in a furnace) fails, worst face 1.30-1.36%
-  // (0.29% at 0): the estimate of the misplaced power counts no visibility, and the gap faces'
-  // light varies by visibility. Until it does, the adaptive budget is opt-in.
-  float element_split_power = 0.0f;
+  // The misplaced power is estimated from Lambert's factor at the element points times each
+  // point's own visible fraction (n/K shooter points each), so a shadow across a near receiver
+  // splits it too. Measured at 1e-5 (0 = every near receiver splits, the old default): Cornell
+  // at the app defaults (mesh area 1/500, 8 shooter samples) 19.6M rays instead of 37.4M
+  // (element_level 0: 18.1M); ProgressiveCornell every surface within 1.5% of the path tracer; 2 cm lamp room floor
+  // -4.5%, walls -3.3% (unchanged); ProgressiveCoincidentCopies worst face 0.81% (0.29% at 0; the
+  // estimate without visibility: 1.30%, over the 1% bound).
+  float element_split_power = 1e-5f;
   // Points per receiving element at which the form factor is evaluated (1: the centroid; more:
   // stratified points, averaged). Clamped to [1, 16].
   int receiver_samples = 1;
