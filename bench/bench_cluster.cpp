@@ -2,8 +2,11 @@
 // found in ../shared/meshes). Prints the time of each phase, faces per second, peak memory, the
 // contraction counters, the heap comparison (lazy vs indexed) and OBB tightness.
 //   build/bench/bench_cluster [--levels 8] [--geodesic F] [--skip-shared] [--heap-compare]
-//                             [--face-order original|shuffle|spatial] [--queue bucket|heap]
+//                             [--face-order original|shuffle|spatial] [--queue bucket|heap] [--distances]
 // --queue picks the lazy contraction's priority queue: the bucketed queue (default) or LazyHeap.
+// --distances replays the formations and prints how far apart in the greedy order contractions
+// touching the same clusters lie (print_contraction_distances: what a speculative parallel
+// contraction could overlap).
 // --compare-queues R times the contraction alone with each queue, R rounds interleaved, and exits.
 // --face-order renumbers the generated sphere's triangles first (how much the contraction's speed
 // depends on the memory locality of the input's face order; the sphere's own order is its
@@ -104,7 +107,66 @@ void reorder_faces(TriangleMesh& mesh, const std::string& order) {
   mesh.indices.swap(indices);
 }
 
-void run(const std::string& name, const TriangleMesh& mesh, const ClusterOptions& options, bool tightness) {
+// How far apart in the greedy order do contractions that touch the same clusters lie? (The figure
+// behind a speculative parallel contraction that keeps the hierarchy bit for bit: a second thread
+// may do contraction s + 1 while s runs only if the two touch disjoint clusters.) Replays the
+// formations: contraction s touches its two clusters and every cluster adjacent to either (the
+// slots whose records or edges it reads or writes, conservatively); its distance is s minus the
+// last contraction that touched one of those clusters (1: the previous one). Prints the share of
+// contractions at distance 1, 2, ..., 7 and >= 8.
+void print_contraction_distances(const ClusterTree& tree, const MeshTopology& topology) {
+  const uint32_t n = tree.face_count;
+  const size_t nodes = tree.node_count();
+  if (nodes <= n) return;
+  // Each live cluster's neighbours as node ids, stale ones resolved by climbing to the ancestor
+  // formed before the current step (parents have larger ids than their children).
+  std::vector<std::vector<uint32_t>> neighbours(nodes);
+  for (uint32_t t = 0; t < n; ++t)
+    for (int k = 0; k < 3; ++k) {
+      const uint32_t e = topology.face_edges[3 * size_t(t) + k];
+      if (e == kInvalidIndex || topology.edge_face_count(e) != 2) continue;  // as the dual graph
+      const uint32_t* f = &topology.edge_faces[topology.edge_face_offsets[e]];
+      const uint32_t other = f[0] == t ? f[1] : f[0];
+      if (other != t) neighbours[t].push_back(other);
+    }
+  std::vector<uint32_t> last_touch(nodes, kInvalidIndex), seen(nodes, kInvalidIndex), touched;
+  size_t histogram[9] = {};
+  for (uint32_t node = n; node < nodes; ++node) {
+    const uint32_t s = node - n;
+    auto current = [&](uint32_t y) {
+      while (tree.parent[y] != kInvalidIndex && tree.parent[y] < node) y = tree.parent[y];
+      return y;
+    };
+    const auto [c0, c1] = tree.children[node];
+    touched.assign({c0, c1});
+    seen[c0] = seen[c1] = s;
+    std::vector<uint32_t> merged;
+    for (uint32_t c : {c0, c1}) {
+      for (uint32_t y : neighbours[c]) {
+        const uint32_t r = current(y);
+        if (seen[r] == s) continue;
+        seen[r] = s;
+        merged.push_back(r);
+        touched.push_back(r);
+      }
+      std::vector<uint32_t>().swap(neighbours[c]);
+    }
+    neighbours[node] = std::move(merged);
+    uint32_t distance = 8;
+    for (uint32_t z : touched)
+      if (last_touch[z] != kInvalidIndex) distance = std::min(distance, s - last_touch[z]);
+    for (uint32_t z : touched) last_touch[z] = s;
+    last_touch[node] = s;
+    ++histogram[distance];
+  }
+  const double total = double(nodes - n);
+  std::printf("  contractions touching a cluster the k-th previous one touched (k = 1..7, >= 8 or never):");
+  for (int k = 1; k <= 8; ++k) std::printf(" %.4f", histogram[k] / total);
+  std::printf("\n");
+}
+
+void run(const std::string& name, const TriangleMesh& mesh, const ClusterOptions& options, bool tightness,
+         bool distances = false) {
   reset_peak_memory();
   size_t memory_before = peak_memory_bytes();
   Timer timer;
@@ -176,6 +238,7 @@ void run(const std::string& name, const TriangleMesh& mesh, const ClusterOptions
               "(%.2f n: the sums pool touched %.0f bytes/face)\n",
               depth_max, std::log2(n), (unsigned long long)hierarchy_hash(tree), peak_live_merged,
               double(peak_live_merged) / n, double(peak_live_merged) * 160.0 / n);
+  if (distances) print_contraction_distances(tree, topology);
   if (tightness) {
     Timer t;
     BoxTightness b = measure_box_tightness(tree, mesh, options, 20000);
@@ -218,13 +281,14 @@ void compare_queues(const TriangleMesh& mesh, int rounds) {
 
 int main(int argc, char** argv) {
   int levels = 8, geodesic = 0, compare_rounds = 0;
-  bool skip_shared = false, heap_compare = false;
+  bool skip_shared = false, heap_compare = false, distances = false;
   std::string face_order = "original", queue = "bucket";
   for (int i = 1; i < argc; ++i) {
     if (!std::strcmp(argv[i], "--levels") && i + 1 < argc) levels = std::atoi(argv[++i]);
     else if (!std::strcmp(argv[i], "--geodesic") && i + 1 < argc) geodesic = std::atoi(argv[++i]);
     else if (!std::strcmp(argv[i], "--skip-shared")) skip_shared = true;
     else if (!std::strcmp(argv[i], "--heap-compare")) heap_compare = true;
+    else if (!std::strcmp(argv[i], "--distances")) distances = true;
     else if (!std::strcmp(argv[i], "--face-order") && i + 1 < argc) face_order = argv[++i];
     else if (!std::strcmp(argv[i], "--queue") && i + 1 < argc) queue = argv[++i];
     else if (!std::strcmp(argv[i], "--compare-queues") && i + 1 < argc) compare_rounds = std::atoi(argv[++i]);
@@ -240,13 +304,13 @@ int main(int argc, char** argv) {
   }
   ClusterOptions options;
   options.bucket_queue = queue != "heap";
-  run("displaced sphere (face order " + face_order + ")", sphere, options, true);
+  run("displaced sphere (face order " + face_order + ")", sphere, options, true, distances);
   if (geodesic > 0) {
     SphereShape shape;
     shape.bumps = {{Vec3f(1, 0, 0), 5.0f, 0.09f, 1.0f}, {Vec3f(0, 0.6f, 0.8f), 7.0f, 0.06f, 2.0f}};
     SurfaceMesh surface = facerad::make_sphere(shape, geodesic);
     TriangleMesh mesh = test::make_mesh(std::move(surface.positions), std::move(surface.indices));
-    run("bumpy geodesic sphere", mesh, options, true);
+    run("bumpy geodesic sphere", mesh, options, true, distances);
   }
   if (heap_compare) {
     ClusterOptions indexed = options;
@@ -263,7 +327,7 @@ int main(int argc, char** argv) {
   for (auto& file : files) {
     try {
       Scene scene = load_scene(file);
-      run(file.filename().string(), scene.mesh, options, true);
+      run(file.filename().string(), scene.mesh, options, true, distances);
     } catch (const std::exception& e) {
       std::printf("%s: %s\n", file.filename().string().c_str(), e.what());
     }
