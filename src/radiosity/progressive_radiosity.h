@@ -67,9 +67,9 @@ struct ProgressiveOptions {
   // point's own visible fraction (n/K shooter points each), so a shadow across a near receiver
   // splits it too. Measured at 1e-5 (0 = every near receiver splits, the old default): Cornell
   // at the app defaults (mesh area 1/500, 8 shooter samples) 19.6M rays instead of 37.4M
-  // (element_level 0: 18.1M); ProgressiveCornell every surface within 1.5% of the path tracer; 2 cm lamp room floor
-  // -4.5%, walls -3.3% (unchanged); ProgressiveCoincidentCopies worst face 0.81% (0.29% at 0; the
-  // estimate without visibility: 1.30%, over the 1% bound).
+  // (element_level 0: 18.1M); ProgressiveCornell every surface within 1.5% of the path tracer;
+  // 2 cm lamp room floor -4.5%, walls -3.3% (unchanged); ProgressiveCoincidentCopies worst face
+  // 0.81% (0.29% at 0; the estimate without visibility: 1.30%, over the 1% bound).
   float element_split_power = 1e-5f;
   // Points per receiving element at which the form factor is evaluated (1: the centroid; more:
   // stratified points, averaged). Clamped to [1, 16].

@@ -23,6 +23,8 @@ TEST(ProgressiveCornell, SurfaceMeansMatchThePathTracer) {
   // Patches of at most 80 × 80 mm (scene units are mm): 776 patches. Measured against 100k-point
   // references: 80 mm patches with 4 shooter samples are within 1.1% on every surface, 160 mm
   // patches are off by up to 4% (too coarse), 40 mm ones are no better than 80 mm but 20× slower.
+  // With the adaptive elements (element_split_power 1e-5, visibility-aware) the worst surface is
+  // the short block, -1.46% (green), every other within 0.8%.
   options.max_patch_area = 6400.0f;
   options.shooter_samples = 4;
   RadiositySolution solution = solve_progressive_radiosity(scene, rays, options);

@@ -54,8 +54,8 @@ TEST(ProgressiveNearContact, RoomMatchesThePathTracerAndTheLambertBound) {
   // points per object give the floor 5.6%, the walls' pooled mean 2.9%) plus 5% for progressive
   // radiosity itself, as fcr's test allows: its 6 cm elements are coarser than the ~4 cm over which
   // the spot falls off at the lamp's edge (measured floor −4.5%, walls −3.3% with Lambert's factor
-  // at the element points of every near receiver, −4.6% / −5.3% before; patches without
-  // elements: +357%, +253%).
+  // at the element points of every near receiver, the same with the adaptive elements at
+  // element_split_power 1e-5, −4.6% / −5.3% before; patches without elements: +357%, +253%).
   EXPECT_NEAR(r.floor / r.floor_pt, 1.0, 0.05 + 3 * r.floor_se / r.floor_pt);
   EXPECT_NEAR(r.walls / r.walls_pt, 1.0, 0.05 + 3 * r.walls_se / r.walls_pt);
 }
