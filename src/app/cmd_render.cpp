@@ -71,6 +71,10 @@ struct RenderSettings {
   // and where to write the per-round statistics (JSON; empty: nowhere).
   double fcr_error = FcrOptions{}.error;
   int fcr_rays = FcrOptions{}.rays;
+  // Near-contact occlusion reach at the receiver and at the source (FcrOptions; 0 at the source: off).
+  double near_contact_reach = FcrOptions{}.near_contact_receiver_reach;
+  double near_contact_source_reach = FcrOptions{}.near_contact_source_reach;
+  double near_contact_min_area = FcrOptions{}.near_contact_min_element_area_fraction;
   std::string stats_path;
 };
 
@@ -270,6 +274,9 @@ MethodResult render_fcr(const RenderInputs& in) {
   FcrOptions options;
   options.error = s.fcr_error;
   options.rays = s.fcr_rays;
+  options.near_contact_receiver_reach = s.near_contact_reach;
+  options.near_contact_source_reach = s.near_contact_source_reach;
+  options.near_contact_min_element_area_fraction = s.near_contact_min_area;
   const MemoryBudget budget = MemoryBudget::from_option(s.max_memory);  // checked while refining
   options.memory_budget = &budget;
   const FcrResult result = solve_face_cluster_radiosity_detailed(scene, tree, rays, options);
@@ -529,6 +536,18 @@ void setup_render(CLI::App& sub) {
       ->capture_default_str();
   sub.add_option("--rays", settings->fcr_rays, "FCR: visibility rays per near link (far links use a quarter)")
       ->check(CLI::Range(1, 64))
+      ->capture_default_str();
+  sub.add_option("--near-contact-reach", settings->near_contact_reach,
+                 "FCR: a blocker within this many receiver radii of it splits a partly visible receiver")
+      ->check(CLI::Range(0.0, 10.0))
+      ->capture_default_str();
+  sub.add_option("--near-contact-source-reach", settings->near_contact_source_reach,
+                 "FCR: the same at the source's end (0: off; 1 fixes lamps hung under a ceiling, darkens lamp housings)")
+      ->check(CLI::Range(0.0, 10.0))
+      ->capture_default_str();
+  sub.add_option("--near-contact-min-area", settings->near_contact_min_area,
+                 "FCR: smallest element the near-contact splits make, as a fraction of the scene's area")
+      ->check(CLI::Range(1e-12, 1.0))
       ->capture_default_str();
   sub.add_option("--stats", settings->stats_path, "FCR: write phase timings and per-round statistics to this JSON file");
   sub.add_option("--display", settings->display, "fcr display: gather (default), smooth or flat")

@@ -155,9 +155,16 @@ bool ElementHierarchy::can_split(uint32_t e) const {
   }
 }
 
-bool ElementHierarchy::materialize_children(uint32_t e) {
+bool ElementHierarchy::can_split_near_contact(uint32_t e) const {
+  const float finest = options.near_contact_min_element_area_m2;
+  if (!(finest > 0) || finest >= options.min_element_area_m2 || has_children(e) || !is_planar(kind[e]))
+    return can_split(e);
+  return moments[e].area_m2 >= 4.0f * finest;
+}
+
+bool ElementHierarchy::materialize_children(uint32_t e, bool near_contact) {
   if (has_children(e)) return true;
-  if (!can_split(e)) return false;
+  if (!(near_contact ? can_split_near_contact(e) : can_split(e))) return false;
   const ElementKind k = kind[e];
   if (k == ElementKind::kCluster) {
     const uint32_t cluster_node = node[e];

@@ -82,6 +82,9 @@ inline bool is_planar(ElementKind k) { return k == ElementKind::kTriangle || k =
 struct ElementHierarchyOptions {
   // Triangles are subdivided only while the children keep at least this area (m²).
   float min_element_area_m2 = 0.0f;
+  // The same for the splits the near-contact occlusion rule asks for (refinement_oracle.h), which
+  // cut receivers along the outline of a blocker that touches them and may go finer; 0: as above.
+  float near_contact_min_element_area_m2 = 0.0f;
 };
 
 struct ElementHierarchy {
@@ -112,9 +115,11 @@ struct ElementHierarchy {
   size_t element_count() const { return kind.size(); }
   bool has_children(uint32_t e) const { return first_child[e] != kInvalidIndex; }
   bool can_split(uint32_t e) const;
+  // can_split against the near-contact minimum area (ElementHierarchyOptions).
+  bool can_split_near_contact(uint32_t e) const;
   // Creates the children of e if they do not exist yet (not thread-safe). Returns false when e
-  // cannot be split (a triangle at the minimum area).
-  bool materialize_children(uint32_t e);
+  // cannot be split (a triangle at the minimum area; the near-contact one when near_contact).
+  bool materialize_children(uint32_t e, bool near_contact = false);
 
   // A point uniformly distributed by area on the element (u in [0,1)³), and the face it lies on.
   // facing != 0: retries a few times to land on a face whose normal has a positive component

@@ -26,10 +26,10 @@ namespace {
 
 constexpr std::array<float, 3> kLuminance = {0.2126f, 0.7152f, 0.0722f};
 constexpr int kMaxRaysPerLink = 64;
-// Near-contact occlusion (refinement_oracle.h): a blocker within this fraction of the receiver's
-// bounding radius of a receiver point counts as touching the receiver, and such partly visible
-// links are accepted only once their bound × kNearOcclusionPenalty is below ε.
-constexpr float kNearOcclusionFraction = 0.1f;
+// Near-contact occlusion (refinement_oracle.h): a blocker within FcrOptions::
+// near_contact_receiver_reach of the receiver's bounding radius of a receiver point counts as
+// touching the receiver, and such partly visible links are accepted only once their bound ×
+// kNearOcclusionPenalty is below ε.
 constexpr float kNearOcclusionPenalty = 8.0f;
 
 struct Candidate {
@@ -68,7 +68,8 @@ struct CancellationMetric {
   float share(const Vec3f& x) const { return std::sqrt(std::max(0.0f, x.dot(m * x))); }
 };
 
-enum class Action : uint8_t { kAccept, kDrop, kSplitSource, kSplitReceiver, kSplitSelf };
+// kSplitNearReceiver: the near-contact rule's receiver split, down to its own minimum area.
+enum class Action : uint8_t { kAccept, kDrop, kSplitSource, kSplitReceiver, kSplitNearReceiver, kSplitNearSource, kSplitSelf };
 
 struct Decision {
   Action action = Action::kDrop;
@@ -82,6 +83,7 @@ class FcrSolver {
         isotropic_(options.cluster_transfer == ClusterTransfer::kIsotropic) {
     ElementHierarchyOptions ho;
     ho.min_element_area_m2 = float(options.min_element_area_fraction * scene.mesh.total_area());
+    ho.near_contact_min_element_area_m2 = float(options.near_contact_min_element_area_fraction * scene.mesh.total_area());
     h_ = build_element_hierarchy(scene, tree, ho);
     grow_state();
   }
@@ -184,8 +186,10 @@ class FcrSolver {
   // are skipped (otherwise a curved cluster would count its own back as a blocker, on top of the
   // vector model's projected area).
   // near_blocked (optional): counts the blocked pairs whose blocker lies within
-  // kNearOcclusionFraction × R_r of the receiver's point (visibility.h, blocked_near_end).
-  float visibility(uint32_t s, uint32_t r, int count, size_t& rays_cast, int* near_blocked = nullptr) const {
+  // near_contact_receiver_reach × R_r of the receiver's point (visibility.h, blocked_near_end).
+  // near_blocked_source (optional): the same at the source's end (near_contact_source_reach × R_s).
+  float visibility(uint32_t s, uint32_t r, int count, size_t& rays_cast, int* near_blocked = nullptr,
+                   int* near_blocked_source = nullptr) const {
     if (count <= 0) return 1.0f;
     std::array<SurfaceSample, kMaxRaysPerLink> a, b;
     Pcg32 rng(link_seed(s, r), 0);
@@ -202,7 +206,11 @@ class FcrSolver {
       visible += open ? 1 : 0;
       if (!open && near_blocked) {
         ++rays_cast;
-        *near_blocked += blocked_near_end(rays_, a[i], b[i], kNearOcclusionFraction * h_.bounding_radius[r]) ? 1 : 0;
+        *near_blocked += blocked_near_end(rays_, a[i], b[i], near_reach_ * h_.bounding_radius[r]) ? 1 : 0;
+      }
+      if (!open && near_blocked_source) {
+        ++rays_cast;
+        *near_blocked_source += blocked_near_end(rays_, b[i], a[i], near_source_reach_ * h_.bounding_radius[s]) ? 1 : 0;
       }
     }
     rays_cast += size_t(informative);
@@ -268,14 +276,17 @@ class FcrSolver {
     if (bound <= epsilon) {
       // Near-contact occlusion at the receiver (refinement_oracle.h): a partly visible link whose
       // blocker touches the receiver splits the receiver while its bound × the penalty exceeds ε.
-      if (bound * kNearOcclusionPenalty > epsilon && h_.can_split(r)) {
-        int near_blocked = 0;
+      const bool split_r = h_.can_split_near_contact(r), split_s = near_source_ && h_.can_split_near_contact(s);
+      if (bound * kNearOcclusionPenalty > epsilon && (split_r || split_s)) {
+        int near_blocked = 0, near_blocked_source = 0;
         const bool prior = c.prior != kInvalidIndex;
         const float known = prior ? previous_[c.prior].visibility : -1.0f;
         float v = known;
-        if (!prior || (known > 0.0f && known < 1.0f)) v = visibility(s, r, rays_for(s, r), rays_cast, &near_blocked);
-        if (v > 0.0f && v < 1.0f && near_blocked > 0) {
-          d.action = Action::kSplitReceiver;
+        if (!prior || (known > 0.0f && known < 1.0f))
+          v = visibility(s, r, rays_for(s, r), rays_cast, split_r ? &near_blocked : nullptr,
+                         split_s ? &near_blocked_source : nullptr);
+        if (v > 0.0f && v < 1.0f && (near_blocked > 0 || near_blocked_source > 0)) {
+          d.action = near_blocked >= near_blocked_source ? Action::kSplitNearReceiver : Action::kSplitNearSource;
           return d;
         }
         if (prior) return accept(c, rays_cast);
@@ -309,6 +320,10 @@ class FcrSolver {
   const RayScene& rays_;
   FcrOptions options_;
   bool isotropic_ = false;  // options_.cluster_transfer == kIsotropic
+  // Near-contact occlusion reach at each end (FcrOptions), in bounding radii; 0 at the source: off.
+  float near_reach_ = float(options_.near_contact_receiver_reach);
+  float near_source_reach_ = float(options_.near_contact_source_reach);
+  bool near_source_ = near_source_reach_ > 0.0f;
   ElementHierarchy h_;
   std::vector<Link> links_;    // links that carry light (gathered)
   std::vector<Link> dormant_;  // accepted links that carry nothing at present (V = 0 or facing away)
@@ -389,9 +404,13 @@ bool FcrSolver::refine(float epsilon, bool first, RoundRecord& record) {
           break;
         case Action::kSplitSource:
         case Action::kSplitReceiver:
+        case Action::kSplitNearReceiver:
+        case Action::kSplitNearSource:
         case Action::kSplitSelf: {
-          const uint32_t e = d.action == Action::kSplitReceiver ? c.receiver : c.source;
-          if (!h_.materialize_children(e)) {  // cannot happen (the oracle checked), but never lose the link
+          const bool near = d.action == Action::kSplitNearReceiver;
+          const bool near_source = d.action == Action::kSplitNearSource;
+          const uint32_t e = d.action == Action::kSplitReceiver || near ? c.receiver : c.source;
+          if (!h_.materialize_children(e, near || near_source)) {  // cannot happen (the oracle checked), but never lose the link
             Decision a = accept(c, record.rays);
             if (a.action == Action::kAccept) accepted.push_back(a.link);
             break;
@@ -400,9 +419,9 @@ bool FcrSolver::refine(float epsilon, bool first, RoundRecord& record) {
           const uint32_t first_child = h_.first_child[e], count = h_.child_count[e];
           for (uint32_t k = 0; k < count; ++k) {
             const uint32_t ck = first_child + k;
-            if (d.action == Action::kSplitSource) {
+            if (d.action == Action::kSplitSource || near_source) {
               next.push_back({ck, c.receiver, kInvalidIndex});
-            } else if (d.action == Action::kSplitReceiver) {
+            } else if (d.action == Action::kSplitReceiver || near) {
               next.push_back({c.source, ck, kInvalidIndex});
             } else {
               for (uint32_t j = 0; j < count; ++j) next.push_back({ck, first_child + j, kInvalidIndex});

@@ -40,6 +40,23 @@ struct FcrOptions {
   int rays = 16;
   // Triangles are subdivided down to this fraction of the scene's total area.
   double min_element_area_fraction = 1e-5;
+  // Near-contact occlusion (refinement_oracle.h): elements split by that rule only, along the
+  // outline of a blocker that touches them, go down to this fraction instead (the rule's bound
+  // gate, bound × 8 > ε, stopped them first in every scene measured: 1e-7 and 1e-8 split alike).
+  // Default: no finer than the other splits, because any finer split of the classroom's lamp
+  // housings darkens it (wit −4.1% → −9.1% at 1e-7; test_mgf_scenes.cpp, MgfCompare).
+  double near_contact_min_element_area_fraction = 1e-5;
+  // A blocked visibility pair counts as near contact when its blocker lies within this many
+  // bounding radii of the receiver's point. 0.1 fires only while the receiver is 10× wider than the
+  // gap (corridor, lamps 2 cm under the ceiling: never below 20 cm elements); 1 cuts the receiver
+  // down to about the gap, the penumbra's width.
+  double near_contact_receiver_reach = 0.1;
+  // The same test at the source's end (0: off): a partly visible link whose blocker lies within
+  // this many of the SOURCE's bounding radii splits the source (a ceiling patch above a lamp is
+  // bright exactly where the lamp hides it, for every receiver alike). Off by default: it takes
+  // the MGF corridor and cube within 5-7% but the classroom to -21% (its lamp housings, see
+  // test_mgf_scenes.cpp).
+  double near_contact_source_reach = 0.0;
   // The oracle's bound is multiplied by this for links where the vector model is not exact
   // (refinement_oracle.h): an exact link's error is a small fraction of the power it carries,
   // an inexact one can lose all of it. Measured on the Cornell box at error 2.5e-4 (mean

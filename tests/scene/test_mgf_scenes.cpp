@@ -428,16 +428,28 @@ TEST(MgfCompare, ClassroomFcrMatchesThePathTracerPerSurface) {
 // Not only a 1 mm problem: with structure.mgf's lamps lowered to z = 2.49 (1 cm gap) walls are
 // +15.7%, floor +15.3%; at z = 2.45 (5 cm) walls +10.8% (judged: ±1.4%), floor +9.3%, while
 // the path tracer itself gains 16% there (light really escapes a 5 cm gap).
+// From inside the ground-floor office (camera below), 1024 spp, defaults (load ~10, shared tree):
+// fcr 12.9 s, path tracer 14.4 s wall; muur −6.3% (±11.5%), vloer −20.5% (±2.4%), plafond −0.3%
+// (±12.5%), creme_paint −20.2% (±2.1%): still none judged. The "noise" is the pixels' spread,
+// which counts the surfaces' real variation (a wall lit by a lamp right above it), so more spp
+// does not bring it under 1.5%; fcr is DARK in this room, not bright. Left DISABLED.
 TEST(MgfCompare, DISABLED_HospitalFcrMatchesThePathTracerPerSurface) {  // as the classroom
   REQUIRE_SHARED_MGF();
   // hosp.mgf (the README's scene) with grey stand-ins for the ../Materials libraries it includes
   // and ../shared lacks (hospital_with_material_stubs); both methods see the same stand-ins.
   const fs::path hospital = hospital_with_material_stubs();
+  // Inside the office on the ground floor (desk, chairs, coat rack), under its 1.25-scaled square
+  // ceiling light hung 1 mm under the ceiling (structure.mgf: squarelight.mgf -s 1.25 at 4.25, 8):
+  // the automatic framing sees the whole building from outside, where no surface is large enough
+  // in a 48 × 48 image to pass the noise bar.
+  Camera inside;
+  inside.eye = Vec3f(5.6f, 6.4f, 1.7f), inside.look_at = Vec3f(2.6f, 9.6f, 0.9f), inside.up = Vec3f(0, 0, 1);
+  inside.fov_y_deg = 75.0f;
   double fcr_seconds = 0, path_seconds = 0;
   const fs::path renders = hospital.parent_path() / "renders";  // scratch_dir() again would wipe the copy
   fs::create_directories(renders);
-  const auto surfaces = compare_fcr_with_path_tracer(hospital / "hosp.mgf", 48, 48, "--error 1e-3", 256, renders,
-                                                     &fcr_seconds, &path_seconds);
+  const auto surfaces = compare_fcr_with_path_tracer(hospital / "hosp.mgf", 48, 48, "--error 1e-3", 1024, renders,
+                                                     &fcr_seconds, &path_seconds, &inside);
   std::printf("hospital: fcr %.2f s, path tracer %.2f s (wall, whole command)\n", fcr_seconds, path_seconds);
   expect_surfaces_within_5_percent("hospital", surfaces, 30);
 }
@@ -470,10 +482,25 @@ TEST(MgfCompare, OfficeFcrMatchesThePathTracerPerSurface) {
 // area, ~13 cm sub-triangles here). fcr flat against the path tracer at 20k surface points per
 // material (±1.4-3.3%): min element area 1e-5: achterwit +15.6%, vloer +8.9%, deur +28.2%,
 // plafond +5.3%; 1e-6: +4.7%, −5.3%, +17.1%, +2.1% (93k links, 1.5 CPU-s).
+// The near-contact rule never fired here: its reach (0.1 R_r) is below the 2 cm gap for every
+// receiver under 20 cm. Measured through this test (load ~10), vloer / achterwit:
+//   defaults:                                         +9.1% / +17.6%  (69.6k links, 1.8 CPU-s)
+//   near-contact min area 1e-7 (receiver reach 0.1): +6.9% / +14.8%  (70.8k)
+//   + receiver reach 1:                               +1.2% / +8.7%   (72.3k, 2.1 CPU-s)
+//   + source reach 1 (kNearContactOptIn):             −5.9% / +3.1%   (131k links, 2.2 CPU-s, 200 MB)
+//   receiver 0.1 + source 1:                          −7.1% / +3.3%
+// The source-end test (a ceiling patch above a lamp is bright exactly where the lamp hides it)
+// fixes the walls; the floor then overshoots to −5.9%. Only two surfaces pass the noise bar
+// (plafond ±32%, rood ±1.8%), so the test fails on "too few surfaces" anyway. Left DISABLED.
+// fcr with the near-contact rule at both ends of a link and down to the gap (FcrOptions::
+// near_contact_*; off by default, see there): the corridor's and the cube's lamps.
+constexpr const char* kNearContactOptIn =
+    "--error 1e-3 --near-contact-reach 1 --near-contact-source-reach 1 --near-contact-min-area 1e-7";
+
 TEST(MgfCompare, DISABLED_CorridorFcrMatchesThePathTracerPerSurface) {
   REQUIRE_SHARED_MGF();
   double fcr_seconds = 0, path_seconds = 0;
-  const auto surfaces = compare_fcr_with_path_tracer(shared_mgf() / "corridor.mgf", 48, 48, "--error 1e-3", 1024,
+  const auto surfaces = compare_fcr_with_path_tracer(shared_mgf() / "corridor.mgf", 48, 48, kNearContactOptIn, 1024,
                                                      scratch_dir(), &fcr_seconds, &path_seconds);
   std::printf("corridor: fcr %.2f s, path tracer %.2f s (wall, whole command)\n", fcr_seconds, path_seconds);
   expect_surfaces_within_5_percent("corridor", surfaces, 30);
@@ -484,14 +511,19 @@ TEST(MgfCompare, DISABLED_CorridorFcrMatchesThePathTracerPerSurface) {
 // path tracer 3.8 s; judged geel +5.4% (±0.4%); not judged blauw +6.3% (±1.7%), vloer +5.4%
 // (±2.3%), groen -12.6% (±2.0%); only one surface passes the 1.5% noise bar at 1024 spp. With the
 // near-contact occlusion rule (refinement_oracle.h): geel +5.7%, blauw +6.7%, vloer +5.0%,
-// groen −11.9% (fcr 1.7 s).
+// groen −11.9% (fcr 1.7 s). With kNearContactOptIn (source and receiver reach 1, min area 1e-7)
+// at 2048 spp: geel −0.5% (±0.4%), blauw −2.5% (±1.7%), vloer +0.6% (±2.2%), groen −15.7%
+// (±2.0%) (27k links, 1.0 CPU-s; defaults 17k): the lamp's excess is gone, but only geel passes
+// the noise bar (the bar is the pixels' spread, the walls' real variation dominates it: 1024 ->
+// 2048 spp moved vloer ±2.3% -> ±2.2%), and the dark green (ρ 0.12) is −16%, so a bar that
+// judged it would fail. Left DISABLED.
 TEST(MgfCompare, DISABLED_CubeFcrMatchesThePathTracerPerSurface) {
   REQUIRE_SHARED_MGF();
   Camera inside;
   inside.eye = Vec3f(8.5f, 8.5f, 6.0f), inside.look_at = Vec3f(2.0f, 2.0f, 3.0f), inside.up = Vec3f(0, 0, 1);
   inside.fov_y_deg = 70.0f;
   double fcr_seconds = 0, path_seconds = 0;
-  const auto surfaces = compare_fcr_with_path_tracer(shared_mgf() / "cube.mgf", 48, 48, "--error 1e-3", 1024,
+  const auto surfaces = compare_fcr_with_path_tracer(shared_mgf() / "cube.mgf", 48, 48, kNearContactOptIn, 2048,
                                                      scratch_dir(), &fcr_seconds, &path_seconds, &inside);
   std::printf("cube: fcr %.2f s, path tracer %.2f s (wall, whole command)\n", fcr_seconds, path_seconds);
   expect_surfaces_within_5_percent("cube", surfaces, 30);
