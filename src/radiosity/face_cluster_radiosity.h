@@ -44,7 +44,7 @@ struct FcrOptions {
   // outline of a blocker that touches them, go down to this fraction instead (the rule's bound
   // gate, bound × 8 > ε, stopped them first in every scene measured: 1e-7 and 1e-8 split alike).
   // Default: no finer than the other splits, because any finer split of the classroom's lamp
-  // housings darkens it (wit −4.1% → −9.1% at 1e-7; test_mgf_scenes.cpp, MgfCompare).
+  // housings darkens it (wit −4.1% → −7.8% at 1e-7; test_mgf_scenes.cpp, MgfCompare).
   double near_contact_min_element_area_fraction = 1e-5;
   // A blocked visibility pair counts as near contact when its blocker lies within this many
   // bounding radii of the receiver's point. 0.1 fires only while the receiver is 10× wider than the
@@ -53,9 +53,10 @@ struct FcrOptions {
   double near_contact_receiver_reach = 0.1;
   // The same test at the source's end (0: off): a partly visible link whose blocker lies within
   // this many of the SOURCE's bounding radii splits the source (a ceiling patch above a lamp is
-  // bright exactly where the lamp hides it, for every receiver alike). Off by default: it takes
-  // the MGF corridor and cube within 5-7% but the classroom to -21% (its lamp housings, see
-  // test_mgf_scenes.cpp).
+  // bright exactly where the lamp hides it, for every receiver alike). Off by default: with
+  // receiver reach 1 and min area 1e-7 it takes the MGF cube's walls within 2% and the corridor's
+  // walls from +18% to +4% (floor +9% -> -11%), but the classroom's wit to -18%,
+  // lichtgrijsgroenbruin to -23% (its lamp housings; test_mgf_scenes.cpp).
   double near_contact_source_reach = 0.0;
   // The oracle's bound is multiplied by this for links where the vector model is not exact
   // (refinement_oracle.h): an exact link's error is a small fraction of the power it carries,

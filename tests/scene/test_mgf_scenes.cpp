@@ -483,14 +483,17 @@ TEST(MgfCompare, OfficeFcrMatchesThePathTracerPerSurface) {
 // material (±1.4-3.3%): min element area 1e-5: achterwit +15.6%, vloer +8.9%, deur +28.2%,
 // plafond +5.3%; 1e-6: +4.7%, −5.3%, +17.1%, +2.1% (93k links, 1.5 CPU-s).
 // The near-contact rule never fired here: its reach (0.1 R_r) is below the 2 cm gap for every
-// receiver under 20 cm. Measured through this test (load ~10), vloer / achterwit:
+// receiver under 20 cm. Measured through this test (load ~10; the first five rows in a tree holding
+// another engineer's uncommitted two-sided-twin hierarchy change, which moves these figures by a
+// few %: the last row is this commit alone), vloer / achterwit:
 //   defaults:                                         +9.1% / +17.6%  (69.6k links, 1.8 CPU-s)
 //   near-contact min area 1e-7 (receiver reach 0.1): +6.9% / +14.8%  (70.8k)
 //   + receiver reach 1:                               +1.2% / +8.7%   (72.3k, 2.1 CPU-s)
 //   + source reach 1 (kNearContactOptIn):             −5.9% / +3.1%   (131k links, 2.2 CPU-s, 200 MB)
 //   receiver 0.1 + source 1:                          −7.1% / +3.3%
+//   kNearContactOptIn, this commit alone:             −10.8% / +4.1%
 // The source-end test (a ceiling patch above a lamp is bright exactly where the lamp hides it)
-// fixes the walls; the floor then overshoots to −5.9%. Only two surfaces pass the noise bar
+// fixes the walls; the floor then overshoots to −6..−11%. Only two surfaces pass the noise bar
 // (plafond ±32%, rood ±1.8%), so the test fails on "too few surfaces" anyway. Left DISABLED.
 // fcr with the near-contact rule at both ends of a link and down to the gap (FcrOptions::
 // near_contact_*; off by default, see there): the corridor's and the cube's lamps.
@@ -512,7 +515,7 @@ TEST(MgfCompare, DISABLED_CorridorFcrMatchesThePathTracerPerSurface) {
 // (±2.3%), groen -12.6% (±2.0%); only one surface passes the 1.5% noise bar at 1024 spp. With the
 // near-contact occlusion rule (refinement_oracle.h): geel +5.7%, blauw +6.7%, vloer +5.0%,
 // groen −11.9% (fcr 1.7 s). With kNearContactOptIn (source and receiver reach 1, min area 1e-7)
-// at 2048 spp: geel −0.5% (±0.4%), blauw −2.5% (±1.7%), vloer +0.6% (±2.2%), groen −15.7%
+// at 2048 spp: geel −0.8% (±0.4%), blauw −1.7% (±1.7%), vloer +0.6% (±2.2%), groen −17.4%
 // (±2.0%) (27k links, 1.0 CPU-s; defaults 17k): the lamp's excess is gone, but only geel passes
 // the noise bar (the bar is the pixels' spread, the walls' real variation dominates it: 1024 ->
 // 2048 spp moved vloer ±2.3% -> ±2.2%), and the dark green (ρ 0.12) is −16%, so a bar that
