@@ -301,6 +301,29 @@ ElementHierarchy build_element_hierarchy(const Scene& scene, const ClusterTree& 
   if (roots.empty() && nf > 0) throw std::logic_error("cluster tree has no roots");
   std::vector<VolumeNode> vnodes;
   h.face_order.reserve(nf);
+  // Roots [back_begin, end) are the back sheets of closed two-sided shells
+  // (ElementHierarchyOptions::two_sided_twin): the root node splits there instead of at the
+  // median, so the fronts and these backs each get a subtree and no volume node below the root
+  // holds both sides of a closed shell. A back sheet is a connected component of twins
+  // (scene/two_sided.h), so its first face says which it is; it is closed when its vector area
+  // vanishes (Σ A n = 0 for any closed surface; 1e-3 A allows float round-off and leaves every
+  // open sheet, whose |N| is a fair part of A, with the fronts). Open sheets stay: their backs
+  // are lit from the room (a lamp's upper side, a housing's inside), and moved to the back
+  // subtree they made the classroom's lamp housings depend on the visibility samples (link seed
+  // salts 0/1/2: lampbakgrijs +1.5/−6.2/−2.1% against HEAD, which moves by 0.05%).
+  uint32_t back_begin = 0;
+  if (!options.two_sided_twin.empty()) {
+    const std::span<const uint32_t> twin = options.two_sided_twin;
+    auto stays_front = [&](uint32_t r) {
+      const uint32_t f = tree.face_order[tree.first_face[r]];
+      if (f >= twin.size() || twin[f] == kInvalidIndex || twin[f] > f) return true;
+      ElementMoments m; NormalCone cone; Vec3f c; float radius;
+      node_summary(r, m, cone, c, radius);
+      constexpr float kClosedFlatness = 1e-3f;
+      return !(m.vector_area.norm() <= kClosedFlatness * m.area_m2);
+    };
+    back_begin = uint32_t(std::stable_partition(roots.begin(), roots.end(), stays_front) - roots.begin());
+  }
   auto build = [&](auto&& self, uint32_t lo, uint32_t hi) -> int {
     const int id = int(vnodes.size());
     vnodes.emplace_back();
@@ -322,8 +345,9 @@ ElementHierarchy build_element_hierarchy(const Scene& scene, const ClusterTree& 
       }
       int axis = 0;
       box.extent().maxCoeff(&axis);
-      const uint32_t mid = lo + (hi - lo) / 2;
-      std::nth_element(roots.begin() + lo, roots.begin() + mid, roots.begin() + hi, [&](uint32_t a, uint32_t b) {
+      const bool sides = lo == 0 && hi == roots.size() && back_begin > 0 && back_begin < hi;  // the root
+      const uint32_t mid = sides ? back_begin : lo + (hi - lo) / 2;
+      if (!sides) std::nth_element(roots.begin() + lo, roots.begin() + mid, roots.begin() + hi, [&](uint32_t a, uint32_t b) {
         ElementMoments m; NormalCone cone; Vec3f ca, cb; float r;
         node_summary(a, m, cone, ca, r);
         node_summary(b, m, cone, cb, r);

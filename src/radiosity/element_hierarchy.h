@@ -14,6 +14,7 @@
 // solver treats any left as front-only (and logs a warning).
 #pragma once
 #include <array>
+#include <span>
 #include <vector>
 
 #include "cluster/cluster_tree.h"
@@ -85,6 +86,13 @@ struct ElementHierarchyOptions {
   // The same for the splits the near-contact occlusion rule asks for (refinement_oracle.h), which
   // cut receivers along the outline of a blocker that touches them and may go finer; 0: as above.
   float near_contact_min_element_area_m2 = 0.0f;
+  // Per triangle its two-sided twin (TwoSidedSplit::twin, scene/two_sided.h), or empty; read
+  // only while building. The back sheets of closed two-sided shells (a face whose twin has the
+  // lower index, on a component of zero vector area) then get a volume subtree of their own under
+  // the root, so that no volume node below it holds both sides of a closed shell: a link into
+  // such a node spread V times its irradiance over both, lighting the inside of closed two-sided
+  // objects (tests/radiosity/test_fcr_closed_box.cpp).
+  std::span<const uint32_t> two_sided_twin;
 };
 
 struct ElementHierarchy {

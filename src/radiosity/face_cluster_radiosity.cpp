@@ -82,6 +82,7 @@ class FcrSolver {
       : scene_(scene), rays_(rays), options_(options),
         isotropic_(options.cluster_transfer == ClusterTransfer::kIsotropic) {
     ElementHierarchyOptions ho;
+    ho.two_sided_twin = options.two_sided_twin;
     ho.min_element_area_m2 = float(options.min_element_area_fraction * scene.mesh.total_area());
     ho.near_contact_min_element_area_m2 = float(options.near_contact_min_element_area_fraction * scene.mesh.total_area());
     h_ = build_element_hierarchy(scene, tree, ho);

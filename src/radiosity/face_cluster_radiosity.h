@@ -9,6 +9,7 @@
 // early rounds are cheap and their solution feeds the radiosity estimates of the later ones.
 #pragma once
 #include <algorithm>
+#include <span>
 #include <vector>
 
 #include "cluster/cluster_tree.h"
@@ -92,6 +93,10 @@ struct FcrOptions {
   ClusterTransfer cluster_transfer = ClusterTransfer::kVector;
   // The link structure is checked against this while refining (link_budget.h); null: unlimited.
   const MemoryBudget* memory_budget = nullptr;
+  // Per triangle its two-sided twin (TwoSidedSplit::twin, scene/two_sided.h) when the scene is a
+  // two-sided split, else empty: the backs of closed two-sided shells get their own volume subtree
+  // (ElementHierarchyOptions::two_sided_twin), so no link lights their inside through the outside.
+  std::span<const uint32_t> two_sided_twin;
 };
 
 // The irradiance a face of normal n receives from its element's (pushed) vector irradiance Ẽ and

@@ -8,9 +8,12 @@
 #include <array>
 #include <cstdio>
 #include <map>
+#include <span>
 #include <string>
+#include <vector>
 
 #include "cluster/face_clustering.h"
+#include "radiosity/element_hierarchy.h"
 #include "radiosity/face_cluster_radiosity.h"
 #include "radiosity_test_scenes.h"
 #include "scene/mesh_topology.h"
@@ -48,25 +51,29 @@ Scene room_with_closed_boxes() {
   return scene;
 }
 
-// DISABLED: fails on HEAD (the posts' inner faces get 0.165 of their outer faces' light, worst
-// post 0.755). Cause: a two-sided sheet and its inward twin have the same bounds and share a VOLUME
-// node; a link accepted there (its bound is tiny on a dark, small post) has V ≈ 0.5 (the far wall's
+// The cause (diagnosed at 4e2539b, where this test failed: the posts' inner faces got 0.165 of
+// their outer faces' light, worst post 0.755): a closed two-sided sheet and its inward twin have
+// the same bounds, so the volume BVH over the cluster roots made them siblings, and a link
+// accepted at that node (its bound is tiny on a dark, small post) has V ≈ 0.5 (the far wall's
 // inner faces face the source but are hidden by the near wall; the near wall's inner faces turn
-// away and are not sampled), and the push gives every face of the node V·Ẽ: the inner faces as
-// much as the outer ones, the outer ones half of theirs. Classroom chair leg, diag2 at HEAD: its
-// links all end at the 16-face volume node (8 outer + 8 inner triangles) with V 0.33..0.67.
-// Tried: applying the near-contact receiver split (face_cluster_radiosity.cpp, decide) to every
-// partly visible volume receiver regardless of its bound: this test 0.165 -> 0.0054 (worst post
-// 0.095), links 11263 -> 11019, but MgfCompare classroom wit −4.1% -> −5.1% (fails its 5%);
-// restricting "near" to 8ε (a blocker right in front of a twin) never fires (0.153): the twins
-// that face the source are hidden by the far side of the object, not by their own sheet.
-TEST(FcrClosedBox, DISABLED_InsideOfClosedTwoSidedBoxesStaysDark) {
+// away and are not sampled); the push then gave every face of the node V·Ẽ: the inner faces as
+// much as the outer ones, the outer ones half of theirs. Coarser nodes holding several posts
+// and their twins did the same. Classroom chair leg (diag at HEAD): all its links ended at its
+// 16-face volume node (8 outer + 8 inner triangles) with V 0.33..0.67.
+// The fix (element_hierarchy.cpp, ElementHierarchyOptions::two_sided_twin, passed by the app as
+// FcrOptions::two_sided_twin): the backs of closed two-sided shells get a volume subtree of their
+// own under the root, so no node below it holds both sides of a closed shell, and a link's V is
+// measured on the side it lights. NoVolumeNodeBelowTheRootHoldsBothSidesOfASheet checks that.
+// Not taken: splitting every partly visible volume receiver (the near-contact receiver split
+// without its bound gate): 0.0054 here but it moved the MgfCompare classroom's wit −4.1% → −5.1%.
+TEST(FcrClosedBox, InsideOfClosedTwoSidedBoxesStaysDark) {
   const Scene user = room_with_closed_boxes();
   const TwoSidedSplit split = split_two_sided(user);
   const Scene& scene = split.scene;
   const ClusterTree tree = build_cluster_tree(scene.mesh, build_topology(scene.mesh));
   RayScene rays(scene.mesh);
   FcrOptions options;
+  options.two_sided_twin = split.twin;
   // Coarser than the MGF comparison's 1e-3 (test_mgf_scenes.cpp): the classroom's ε is a fraction
   // of 24 lamps' power, so its links to one chair are as coarse as these are to the posts.
   options.error = 3e-3;
@@ -108,17 +115,51 @@ TEST(FcrClosedBox, DISABLED_InsideOfClosedTwoSidedBoxesStaysDark) {
               result.links.size(), inside / outside, worst_box.c_str(), worst, absorbed, emitted,
               100 * (absorbed / emitted - 1));
   ASSERT_GT(outside, 0.0);
-  // Measured (ε 3e-3): 0.165 at HEAD; 0.0054 with the volume-receiver split tried above. 0.02 is
-  // 4× the latter; in truth the ratio is 0, and a both-sides receiver handing V·Ẽ to its hidden
-  // twins gives ≥ 0.1 at any V between 0.1 and 0.9.
-  EXPECT_LT(inside / outside, 0.02) << "light reaches the inside of closed boxes";
-  // Per box the worst is 0.755 at HEAD (a post whose links all stop at its both-sides volume node),
-  // 0.095 with the split tried (a post still lit through a coarser node holding several posts).
-  EXPECT_LT(worst, 0.25) << worst_box << ": light reaches its inside";
+  // Measured (ε 3e-3): 0.165 before the fix (4e2539b), 0.0054 with the volume-receiver split
+  // tried above, 5.6e-6 with the back subtree (11,212 links; 11,263 before). In truth the ratio is
+  // 0, and a both-sides receiver handing V·Ẽ to its hidden twins gives ≥ 0.1 at any V between 0.1
+  // and 0.9; 1e-3 is ~200× the measured value (not traced further; of the order of what crosses
+  // the 4ε gap between a face and its twin where a sheet meets the floor in test_fcr_no_leak).
+  EXPECT_LT(inside / outside, 1e-3) << "light reaches the inside of closed boxes";
+  // Per box the worst was 0.755 before the fix (a post whose links all stopped at its both-sides
+  // volume node), 0.095 with the split tried; now 0.0082, the 40 cm box standing on the floor
+  // (not traced further). 0.05 is 6× that and still 2× below the split's worst.
+  EXPECT_LT(worst, 0.05) << worst_box << ": light reaches its inside";
   // Energy: in a closed room every emitted watt is absorbed somewhere. What fcr loses at this ε is
-  // the vector model's (measured −4.2% at HEAD, −4.3% with the split tried; −2.7% at ε 1e-3); 6% allows that
+  // the vector model's (measured −4.2% before the fix, −4.3% with the split tried, −4.26% with the
+  // back subtree; −2.7% at ε 1e-3); 6% allows that
   // and catches a leak that gives the inside faces the outside faces' light (~10% of emitted).
   EXPECT_NEAR(absorbed / emitted, 1.0, 0.06);
+}
+
+// The cause, structurally: a volume node below the root that holds a face and its twin. With the
+// twins given (ElementHierarchyOptions::two_sided_twin) the root's two children are the fronts and
+// the backs and no node below mixes them; without, the sheet and its twin (same bounds) share one.
+TEST(FcrClosedBox, NoVolumeNodeBelowTheRootHoldsBothSidesOfASheet) {
+  const TwoSidedSplit split = split_two_sided(room_with_closed_boxes());
+  const Scene& scene = split.scene;
+  const ClusterTree tree = build_cluster_tree(scene.mesh, build_topology(scene.mesh));
+  auto mixed_volume_nodes = [&](std::span<const uint32_t> twin) {
+    ElementHierarchyOptions options;
+    options.two_sided_twin = twin;
+    const ElementHierarchy h = build_element_hierarchy(scene, tree, options);
+    std::vector<uint32_t> mark(scene.mesh.triangle_count(), kInvalidIndex);
+    size_t mixed = 0;
+    for (uint32_t e = 1; e < h.element_count(); ++e) {
+      if (h.kind[e] != ElementKind::kVolume) continue;
+      const uint32_t lo = h.first_face[e], hi = lo + h.face_total[e];
+      for (uint32_t i = lo; i < hi; ++i) mark[h.face_order[i]] = e;
+      bool both = false;
+      for (uint32_t i = lo; i < hi && !both; ++i) {
+        const uint32_t t = split.twin[h.face_order[i]];
+        both = t != kInvalidIndex && mark[t] == e;
+      }
+      mixed += both ? 1 : 0;
+    }
+    return mixed;
+  };
+  EXPECT_GT(mixed_volume_nodes({}), 0u) << "the scene no longer shows the cause this test is about";
+  EXPECT_EQ(mixed_volume_nodes(split.twin), 0u);
 }
 
 }  // namespace
