@@ -60,10 +60,13 @@ Scene room_with_closed_boxes() {
 // much as the outer ones, the outer ones half of theirs. Coarser nodes holding several posts
 // and their twins did the same. Classroom chair leg (diag at HEAD): all its links ended at its
 // 16-face volume node (8 outer + 8 inner triangles) with V 0.33..0.67.
-// The fix (element_hierarchy.cpp, ElementHierarchyOptions::two_sided_twin, passed by the app as
+// The fix (element_hierarchy.cpp, ElementHierarchyOptions::two_sided_twin, set through
 // FcrOptions::two_sided_twin): the backs of closed two-sided shells get a volume subtree of their
 // own under the root, so no node below it holds both sides of a closed shell, and a link's V is
 // measured on the side it lights. NoVolumeNodeBelowTheRootHoldsBothSidesOfASheet checks that.
+// `facerad render` does not pass the twins yet: with them, at --error 1e-3, the MgfCompare
+// classroom's image wit went −4.1% → −8.7% (its per-surface solution means −0.8..−1.4% at 1e-3,
+// −0.2% at 3e-4, while the chair legs' fronts gained +50..+70%).
 // Not taken: splitting every partly visible volume receiver (the near-contact receiver split
 // without its bound gate): 0.0054 here but it moved the MgfCompare classroom's wit −4.1% → −5.1%.
 TEST(FcrClosedBox, InsideOfClosedTwoSidedBoxesStaysDark) {
