@@ -62,6 +62,10 @@ sanitizer_skips=(
   # 37 s: the same furnace, options and default split budget (0) as the budget-0 solve of
   # Progressive.FurnaceStaysExactWhicheverShotsSplitTheReceivers: an exact repeat.
   'Progressive\.FurnaceEveryLeafIsEmissionOverOneMinusReflectance'
+  # 36 s: progressive in the open room at 8 divisions (rays that escape): Progressive.
+  # ReproducibleForAFixedSeed (the same room at 4, solved twice) and ProgressiveDisplay.
+  # RenderCommandWritesTheProgressiveImage (the Cornell box, open at the front).
+  'Progressive\.OpenSceneEnergyBalance'
   # 105 s: final gather and smooth display on the Cornell box: Gather.ShadowUmbra*, .PacketRays*,
   # .NoLightLeaksThroughAThinWall, GatherCurvedReceiver.*, Smooth.*.
   'Gather\.CornellBoxMatchesThePathTracerBetterThanFlatAndSoDoesSmooth'
