@@ -165,7 +165,8 @@ TEST(ProgressiveCoincidentCopies, CopiedSlabsAcrossAThinGapInAFurnaceStayAtTheEx
   std::printf("%zu shots, %zu patches\n", s.stats.links, s.stats.elements);
   const FurnaceDeviation d = furnace_deviation(scene, user, exact);
   // 1%, every face: the furnace bound, which the furnace cube alone meets
-  // (test_progressive.cpp). Measured: objects -0.09..-0.03%, worst face 0.20%, 562 shots. The
+  // (test_progressive.cpp). Measured with element_split_power 0: objects -0.09..-0.03%, worst face
+  // 0.20%, 562 shots; at its default 1e-5 (05c73c5, the adaptive split) worst face 0.81%. The
   // same solve on the unmerged scene (the copies shooting independently) measured slabs +2247%,
   // walls +28..+37%, worst face +5652% (22,413 shots).
   for (size_t o = 0; o < scene.objects.size(); ++o) EXPECT_NEAR(d.object_mean[o], 0.0, 0.01) << scene.objects[o].name;
