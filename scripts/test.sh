@@ -59,8 +59,9 @@ sanitizer_skips=(
   # RenderCommandWritesTheProgressiveImage and .SubdivideSceneKeepsAreaObjectsAndBoundsPatchSize,
   # Progressive.* (max_patch_area 0, the default).
   'ProgressiveDisplay\.SolvingOnPatchesAgreesWithInternalPatches'
-  # 37 s: the same furnace, options and default split budget (0) as the budget-0 solve of
-  # Progressive.FurnaceStaysExactWhicheverShotsSplitTheReceivers: an exact repeat.
+  # 37 s: the furnace at the default split budget (now 1e-5): Progressive.FurnaceStaysExact*
+  # solves the same furnace at budgets 1 and 0 (neither branch and both), and the default budget's
+  # mix runs in Progressive.ReproducibleForAFixedSeed and ProgressiveDisplay's CLI test.
   'Progressive\.FurnaceEveryLeafIsEmissionOverOneMinusReflectance'
   # 36 s: progressive in the open room at 8 divisions (rays that escape): Progressive.
   # ReproducibleForAFixedSeed (the same room at 4, solved twice) and ProgressiveDisplay.
