@@ -523,8 +523,9 @@ void setup_render(CLI::App& sub) {
       ->capture_default_str();
   sub.add_option("--element-level", settings->element_level,
                  "Progressive: each patch receives on 4^L sub-triangle elements and shoots by their unshot power "
-                 "(Cohen et al. 1986 substructuring); 0 = one radiosity per patch, ~5x faster on the Cornell box "
-                 "but lets light out of near-contact gaps")
+                 "(Cohen et al. 1986 substructuring), used only where a shot would vary enough across the patch to "
+                 "matter; 0 = one radiosity per patch, about as fast on the Cornell box but lets light out of "
+                 "near-contact gaps")
       ->check(CLI::Range(0, 3))
       ->capture_default_str();
   sub.add_option("--display-spp", settings->display_spp, "Radiosity display: camera samples per pixel")
@@ -542,7 +543,8 @@ void setup_render(CLI::App& sub) {
       ->check(CLI::Range(0.0, 10.0))
       ->capture_default_str();
   sub.add_option("--near-contact-source-reach", settings->near_contact_source_reach,
-                 "FCR: the same at the source's end (0: off; 1 fixes lamps hung under a ceiling, darkens lamp housings)")
+                 "FCR: the same at the source's end (0: off; 1 keeps more of the up-facing light of lamps hung under "
+                 "a ceiling in their gap, but darkens lamp housings)")
       ->check(CLI::Range(0.0, 10.0))
       ->capture_default_str();
   sub.add_option("--near-contact-min-area", settings->near_contact_min_area,
