@@ -270,12 +270,11 @@ Rgb exact_unoccluded(const ShotContext& ctx, const Vec3f& x, const Vec3f& nr) {
   return exact;
 }
 
-// The visible fraction of the shooter seen from x: the kernel-weighted one of shooter points
-// (kernel sums of PointShot, possibly pooled over several draws), or, when every point fell below
-// x's horizon, one ray to the horizon-clipped patch's vertex mean.
-double visible_fraction(const ShotContext& ctx, const SurfaceSample& x, const Vec3f& nr, double kernel,
-                        double visible_kernel, size_t& rays_cast) {
-  if (kernel > 0.0) return visible_kernel / kernel;
+// The visible fraction of the shooter seen from x: the kernel-weighted one of shot's points, or,
+// when every point fell below x's horizon, one ray to the horizon-clipped patch's vertex mean.
+double visible_fraction(const ShotContext& ctx, const SurfaceSample& x, const Vec3f& nr, const PointShot& shot,
+                        size_t& rays_cast) {
+  if (shot.kernel > 0.0) return shot.visible_kernel / shot.kernel;
   const Patches& p = *ctx.patches;
   const uint32_t s = ctx.shooter;
   std::array<Vec3d, 4> polygon;
@@ -286,11 +285,6 @@ double visible_fraction(const ShotContext& ctx, const SurfaceSample& x, const Ve
   SurfaceSample y{(mean / count).cast<float>(), p.normal[s], p.triangle[s]};
   ++rays_cast;
   return segment_unoccluded(*ctx.rays, x, y) ? 1.0 : 0.0;
-}
-
-double visible_fraction(const ShotContext& ctx, const SurfaceSample& x, const Vec3f& nr, const PointShot& shot,
-                        size_t& rays_cast) {
-  return visible_fraction(ctx, x, nr, shot.kernel, shot.visible_kernel, rays_cast);
 }
 
 // Σ_e ΔB_e F(x → e) over the shooter's elements at receiving point x (normal nr), with visibility:
