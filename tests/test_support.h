@@ -5,6 +5,21 @@
 
 namespace facerad::test {
 
+// True in the AddressSanitizer build (the sanitizer stage of scripts/test.sh: GCC defines
+// __SANITIZE_ADDRESS__, clang answers __has_feature), where every step runs ~10x slower and a
+// few tests run a smaller size of the same case.
+#if defined(__SANITIZE_ADDRESS__)
+inline constexpr bool kSanitizedBuild = true;
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+inline constexpr bool kSanitizedBuild = true;
+#else
+inline constexpr bool kSanitizedBuild = false;
+#endif
+#else
+inline constexpr bool kSanitizedBuild = false;
+#endif
+
 std::filesystem::path source_dir();            // the repository root
 std::filesystem::path shared_dir();            // ../shared beside the repository (may not exist)
 std::filesystem::path facerad_binary();        // the built `facerad`

@@ -26,7 +26,7 @@ std::vector<std::string> split_csv_line(const std::string& line) {
   return fields;
 }
 
-// The sanitizer stage of scripts/test.sh (AddressSanitizer; GCC defines __SANITIZE_ADDRESS__) runs
+// The sanitizer stage of scripts/test.sh (kSanitizedBuild, test_support.h) runs
 // the same study smaller: 1k and 2k triangles (1k is the smallest round size the generator hits
 // within its 5%: 500 gives 380) at --error 5e-2 (progressive threshold 0.5). Progressive's shots
 // are nearly all of the cost (Release, a23c900 binary: 2k,4k at 1e-2 took 21.8 CPU-s, progressive
@@ -34,16 +34,11 @@ std::vector<std::string> split_csv_line(const std::string& line) {
 // is still produced and checked, ~7x cheaper (the 2k,4k run took 209 s under the sanitizers).
 // Relative RMSE at 1k,2k, 5e-2 (same Release run): fcr 0.40/0.41, volume 0.78/0.77, progressive
 // 0.33/0.33, all under the 0.9 bound below.
-#if defined(__SANITIZE_ADDRESS__)
-constexpr bool kSanitized = true;
-#else
-constexpr bool kSanitized = false;
-#endif
 
 TEST(BenchScaling, TwoTinySizesAllMethodsWriteCsvAndPlots) {
   const auto dir = scratch_dir() / "scaling";
-  const size_t small = kSanitized ? 1000 : 2000, large = kSanitized ? 2000 : 4000;
-  const std::string sizes = kSanitized ? "1k,2k" : "2k,4k", error = kSanitized ? "5e-2" : "1e-2";
+  const size_t small = kSanitizedBuild ? 1000 : 2000, large = kSanitizedBuild ? 2000 : 4000;
+  const std::string sizes = kSanitizedBuild ? "1k,2k" : "2k,4k", error = kSanitizedBuild ? "5e-2" : "1e-2";
   const auto r = run_facerad("bench scaling --scene museum --sizes " + sizes + " --methods fcr,volume,progressive "
                              "--budget 600 --ref-spp 4 --ref-size 40x30 --error " + error + " --out '" +
                              dir.string() + "'");

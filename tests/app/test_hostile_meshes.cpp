@@ -254,17 +254,7 @@ TEST(HostileMeshes, CoordinatesAt1eMinus8RenderCorrectly) {
 // Under ASan+UBSan (the sanitizer stage of scripts/test.sh builds this test sanitized) every step
 // runs ~10x slower; the book there has 10^5 pages, which still makes any quadratic step (10^10
 // operations) a hang that the suite's timeout reports, and covers the same code paths.
-#if defined(__SANITIZE_ADDRESS__)
-constexpr int kBookPages = 100000;
-#elif defined(__has_feature)
-#if __has_feature(address_sanitizer)
-constexpr int kBookPages = 100000;
-#else
-constexpr int kBookPages = 1000000;
-#endif
-#else
-constexpr int kBookPages = 1000000;
-#endif
+constexpr int kBookPages = test::kSanitizedBuild ? 100000 : 1000000;
 
 TEST(HostileMeshes, AMillionFacesOnOneEdge) {
   // A "book": a million triangles share the edge (0,0,0)-(0,1,0), their third corners on a

@@ -2,7 +2,7 @@
 // sanitizer stage of scripts/test.sh) runs every seed through the same LLVMFuzzerTestOneInput
 // that scripts/fuzz.sh fuzzes: a crash, a sanitizer report or an exception other than InputError
 // (which escapes load_and_inspect and ends the program) fails the test. Usage:
-//   fuzz_replay_<target> <corpus dir or file>...
+//   replay_<target> <corpus dir or file>...   (tests/CMakeLists.txt builds one per fuzz target)
 #include <algorithm>
 #include <cstdint>
 #include <cstdio>
