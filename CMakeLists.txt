@@ -47,6 +47,10 @@ set_source_files_properties(${PROJECT_SOURCE_DIR}/src/scene/mgf_transform.cpp DI
                             PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)  # parse_double, as mgf_parser.cpp
 set_source_files_properties(${PROJECT_SOURCE_DIR}/src/app/cmd_compare.cpp DIRECTORY src/app
                             PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)  # same_path, as cmd_cluster.cpp
+# The one file that calls OpenImageIO stays an object of its own, so that a test executable that
+# never reads or writes an image does not link it, nor load OpenImageIO (tests/CMakeLists.txt).
+set_source_files_properties(${PROJECT_SOURCE_DIR}/src/render/image_io.cpp DIRECTORY src/render
+                            PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
 
 if(FACERAD_BUILD_TESTS)
   enable_testing()

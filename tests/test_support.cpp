@@ -2,8 +2,6 @@
 
 #include <gtest/gtest.h>
 
-#include "render/image_io.h"
-
 #include <array>
 #include <cstdio>
 #include <fstream>
@@ -51,17 +49,6 @@ CommandResult run_facerad(const std::string& args) {
   int status = pclose(pipe);
   result.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
   return result;
-}
-
-double mean_luminance(const std::filesystem::path& image_path) {
-  const Image image = read_image(image_path);
-  double sum = 0.0;
-  for (int y = 0; y < image.height; ++y)
-    for (int x = 0; x < image.width; ++x) {
-      const Rgb c = image.rgb(x, y);
-      sum += (c[0] + c[1] + c[2]) / 3.0;
-    }
-  return sum / (double(image.width) * image.height);
 }
 
 }  // namespace facerad::test
