@@ -8,6 +8,8 @@
 // touching the same clusters lie (print_contraction_distances: what a speculative parallel
 // contraction could overlap).
 // --compare-queues R times the contraction alone with each queue, R rounds interleaved, and exits.
+// --geometry-rounds R times the node geometry pass alone (planes, frames, boxes) R times on one
+// contracted tree, and exits.
 // --face-order renumbers the generated sphere's triangles first (how much the contraction's speed
 // depends on the memory locality of the input's face order; the sphere's own order is its
 // subdivision order, already spatially coherent): a random shuffle, or meshoptimizer's spatial
@@ -21,6 +23,7 @@
 #include <algorithm>
 #include <cstdio>
 #include <cstring>
+#include <ctime>
 #include <filesystem>
 #include <numeric>
 #include <random>
@@ -29,6 +32,7 @@
 #include "../tests/cluster/test_meshes.h"
 #include "cluster/cluster_boxes.h"
 #include "cluster/face_clustering.h"
+#include "cluster/node_geometry.h"
 #include "cluster/partition_quality.h"
 #include "scene/mesh_topology.h"
 #include "scene/procedural_mesh.h"
@@ -38,6 +42,12 @@
 using namespace facerad;
 
 namespace {
+
+double process_cpu_seconds() {
+  timespec ts;
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+  return double(ts.tv_sec) + 1e-9 * double(ts.tv_nsec);
+}
 
 // FNV-1a over the merge order and the costs: equal hashes mean the same hierarchy bit for bit
 // (how an optimisation that must not change the result is checked against the previous build).
@@ -277,10 +287,42 @@ void compare_queues(const TriangleMesh& mesh, int rounds) {
                 *std::min_element(wall[q].begin(), wall[q].end()), median(wall[q]), rounds, (unsigned long long)hash[q]);
 }
 
+// The node geometry pass alone (compute_node_geometry: planes, frames, boxes), `rounds` times on
+// one contracted tree, its arrays freed between rounds (each round faults its pages in afresh, as
+// in a build): min and median CPU-s and wall, and the geometry hash (equal to the full run's).
+void time_node_geometry(const TriangleMesh& mesh, int rounds) {
+  MeshTopology topology = build_topology(mesh);
+  ClusterOptions options;
+  ClusterTree tree = contract_dual_graph(mesh, topology, options, nullptr);
+  assign_face_ranges(tree);
+  std::vector<double> cpu, wall;
+  uint64_t hash = 0;
+  for (int r = 0; r < rounds; ++r) {
+    tree.area = {};
+    tree.plane_normal = {};
+    tree.plane_d = {};
+    tree.mean_normal = {};
+    tree.fit_error = {};
+    tree.obb = {};
+    tree.aabb = {};
+    const double cpu_start = process_cpu_seconds();
+    Timer timer;
+    compute_node_geometry(tree, mesh, options);
+    wall.push_back(timer.seconds());
+    cpu.push_back(process_cpu_seconds() - cpu_start);
+    hash = geometry_hash(tree);
+  }
+  std::vector<double> c = cpu, w = wall;
+  std::sort(c.begin(), c.end());
+  std::sort(w.begin(), w.end());
+  std::printf("  node geometry: CPU-s min %.3f median %.3f | wall min %.3f median %.3f (%d rounds), node geometry hash %016llx\n",
+              c.front(), c[c.size() / 2], w.front(), w[w.size() / 2], rounds, (unsigned long long)hash);
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
-  int levels = 8, geodesic = 0, compare_rounds = 0;
+  int levels = 8, geodesic = 0, compare_rounds = 0, geometry_rounds = 0;
   bool skip_shared = false, heap_compare = false, distances = false;
   std::string face_order = "original", queue = "bucket";
   for (int i = 1; i < argc; ++i) {
@@ -292,6 +334,7 @@ int main(int argc, char** argv) {
     else if (!std::strcmp(argv[i], "--face-order") && i + 1 < argc) face_order = argv[++i];
     else if (!std::strcmp(argv[i], "--queue") && i + 1 < argc) queue = argv[++i];
     else if (!std::strcmp(argv[i], "--compare-queues") && i + 1 < argc) compare_rounds = std::atoi(argv[++i]);
+    else if (!std::strcmp(argv[i], "--geometry-rounds") && i + 1 < argc) geometry_rounds = std::atoi(argv[++i]);
   }
   Timer gen;
   TriangleMesh sphere = test::make_sphere(levels, 0.15f);
@@ -300,6 +343,10 @@ int main(int argc, char** argv) {
               peak_memory_bytes() / 1e6);
   if (compare_rounds > 0) {
     compare_queues(sphere, compare_rounds);
+    return 0;
+  }
+  if (geometry_rounds > 0) {
+    time_node_geometry(sphere, geometry_rounds);
     return 0;
   }
   ClusterOptions options;
