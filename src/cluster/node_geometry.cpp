@@ -1,5 +1,6 @@
 #include "cluster/node_geometry.h"
 
+#include <tbb/enumerable_thread_specific.h>
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
@@ -78,16 +79,30 @@ void store_node(ClusterTree& tree, uint32_t node, const ClusterQuadric& q, const
   tree.obb[node].set_axes(fit.frame.cast<float>());
 }
 
+inline void prefetch_read(const void* p) { __builtin_prefetch(p, 0, 3); }
+inline void prefetch_write(const void* p) { __builtin_prefetch(p, 1, 3); }
+
+// How many nodes ahead of the one being finished its records are prefetched: enough to cover a
+// memory latency (~100-200 ns) with the ~100 ns or more a node's plane fit and box take.
+constexpr size_t kPrefetchAhead = 8;
+
+// A subtree task's reusable lists (finish_subtree).
+struct SubtreeScratch {
+  std::vector<uint32_t> nodes;        // breadth first from the subtree's root
+  std::vector<uint32_t> first_child;  // per entry, its first child's entry (the second's is next); leaves: none
+  std::vector<uint32_t> sum_index;    // per entry, its quadric's place in sums; leaves: none
+  std::vector<ClusterQuadric> sums;   // per internal entry, its quadric
+};
+
 struct Pass {
   ClusterTree& tree;
   const TriangleMesh& mesh;
   const ModelFrame frame;
   const uint32_t exact_limit;
 
-  // An internal node whose children are final, from its summed quadric.
-  void finish_internal(uint32_t node, const ClusterQuadric& q) {
+  // An internal node whose children (c0, c1: tree.children[node]) are final, from its summed quadric.
+  void finish_internal(uint32_t node, uint32_t c0, uint32_t c1, const ClusterQuadric& q) {
     store_node(tree, node, q, fit_plane(q, true), frame);
-    auto [c0, c1] = tree.children[node];
     tree.aabb[node] = tree.aabb[c0];
     tree.aabb[node].extend(tree.aabb[c1]);
     if (tree.face_total[node] <= exact_limit) set_exact_box(tree.obb[node], tree, mesh, node);
@@ -104,34 +119,79 @@ struct Pass {
     set_exact_box(tree.obb[t], tree, mesh, t);
   }
 
-  // The subtree of `root` (internal), children before parents; returns root's quadric. An
-  // explicit post-order walk: only the quadrics of the pending left siblings on the current path
-  // are held (O(depth), not one per subtree node: a few MB less at the build's peak).
-  ClusterQuadric finish_subtree(uint32_t root, std::vector<std::pair<uint32_t, bool>>& path,
-                                std::vector<ClusterQuadric>& pending) {
-    path.clear();
-    pending.clear();
-    path.push_back({root, false});
-    while (!path.empty()) {
-      auto& [node, expanded] = path.back();
+  // The subtree of `root` (internal), children before parents; returns root's quadric.
+  //
+  // Node ids follow the global greedy order, so a subtree's nodes lie scattered over the whole id
+  // range: every node's children, face count and seven output records are cache misses. A
+  // depth-first walk chases them one after the other (perf on the 1.31M sphere: 57% of the walk's
+  // own samples at the load of children[node], 42% of store_node's at its stores). So the subtree is first
+  // collected breadth first — a node's children are read long after they were prefetched, when
+  // the sweep reaches them — and then finished in reverse (every child after its parent in the
+  // sweep, so before it here), with the records of the node kPrefetchAhead places further on
+  // prefetched. Each node's sums are its first child's plus its second's, as the contraction
+  // added them (first + second, element by element), so every value is bit for bit the
+  // depth-first walk's. Scratch, one per thread: at most 2·grain entries of 12 bytes and grain
+  // quadrics (0.36 MB at grain 2048).
+  ClusterQuadric finish_subtree(uint32_t root, SubtreeScratch& s) {
+    s.nodes.clear();
+    s.first_child.clear();
+    s.sum_index.clear();
+    s.nodes.push_back(root);
+    uint32_t internal = 0;
+    for (size_t i = 0; i < s.nodes.size(); ++i) {
+      const uint32_t node = s.nodes[i];
       if (tree.is_leaf(node)) {
-        pending.push_back(leaf_quadric(mesh, frame, node));
-        path.pop_back();
-      } else if (!expanded) {
-        expanded = true;
-        const auto [c0, c1] = tree.children[node];
-        path.push_back({c1, false});
-        path.push_back({c0, false});  // first child first: its sums are below its sibling's
-      } else {
-        const uint32_t done = node;
-        path.pop_back();
-        ClusterQuadric second = pending.back();
-        pending.pop_back();
-        pending.back() += second;  // first + second, the contraction's order
-        finish_internal(done, pending.back());
+        s.first_child.push_back(kInvalidIndex);
+        s.sum_index.push_back(kInvalidIndex);
+        prefetch_read(&mesh.indices[3 * size_t(node)]);
+        continue;
       }
+      const auto [c0, c1] = tree.children[node];
+      s.first_child.push_back(uint32_t(s.nodes.size()));
+      s.sum_index.push_back(internal++);
+      s.nodes.push_back(c0);
+      s.nodes.push_back(c1);
+      for (uint32_t c : {c0, c1})
+        if (!tree.is_leaf(c)) prefetch_read(&tree.children[c]);
     }
-    return pending.back();
+    // Only internal nodes keep their sums (a leaf's are recomputed from the mesh for its one parent).
+    s.sums.resize(internal);
+    auto sums_of = [&](size_t entry) {
+      return s.sum_index[entry] != kInvalidIndex ? s.sums[s.sum_index[entry]] : leaf_quadric(mesh, frame, s.nodes[entry]);
+    };
+    for (size_t i = s.nodes.size(); i-- > 0;) {
+      if (i >= kPrefetchAhead) prefetch_records(s, i - kPrefetchAhead);
+      if (s.sum_index[i] == kInvalidIndex) continue;  // a leaf: finished by the leaf pass
+      const uint32_t k = s.first_child[i];
+      ClusterQuadric& sum = s.sums[s.sum_index[i]];
+      sum = sums_of(k) + sums_of(k + 1);  // first + second, the contraction's order
+      finish_internal(s.nodes[i], s.nodes[k], s.nodes[k + 1], sum);
+    }
+    return s.sums[0];
+  }
+
+  // Starts loading what finishing entry j of the sweep reads and writes: a leaf's corners (its
+  // sums), an internal node's face range, its children's boxes and its own output records. Only
+  // addresses known from the scratch lists (no load here waits on a miss: the children's ids are
+  // the sweep's, not tree.children's).
+  void prefetch_records(const SubtreeScratch& s, size_t j) const {
+    const uint32_t node = s.nodes[j];
+    if (tree.is_leaf(node)) {
+      const uint32_t* v = &mesh.indices[3 * size_t(node)];
+      for (int c = 0; c < 3; ++c) prefetch_read(&mesh.positions[v[c]]);
+      return;
+    }
+    prefetch_read(&tree.face_total[node]);
+    prefetch_read(&tree.first_face[node]);
+    prefetch_read(&tree.aabb[s.nodes[s.first_child[j]]]);
+    prefetch_read(&tree.aabb[s.nodes[s.first_child[j] + 1]]);
+    prefetch_write(&tree.area[node]);
+    prefetch_write(&tree.plane_normal[node]);
+    prefetch_write(&tree.plane_d[node]);
+    prefetch_write(&tree.mean_normal[node]);
+    prefetch_write(&tree.fit_error[node]);
+    prefetch_write(&tree.obb[node]);
+    prefetch_write(&tree.aabb[node]);
   }
 };
 
@@ -154,20 +214,29 @@ void compute_node_geometry(ClusterTree& tree, const TriangleMesh& mesh, const Cl
     for (uint32_t t = r.begin(); t != r.end(); ++t) pass.finish_leaf(t);
   });
 
-  // Subtrees of at most `grain` faces are independent tasks (a few hundred at 1M faces); the
-  // nodes above them are few in a balanced tree and go in formation order (children first).
-  const uint32_t grain = std::max<uint32_t>(2048, n / 256);
+  // Subtrees of at most `grain` faces are independent tasks (640 at 1.31M faces); the nodes above
+  // them are few in a balanced tree (~2n/grain) and go in formation order (children first). The
+  // grain also bounds each thread's scratch (finish_subtree), which adds to the build's peak: at
+  // n/256 faces (5120 at 1.31M) the scratch cost 3 bytes/face of peak, at 2048 it is 0.4 MB a thread.
+  constexpr uint32_t grain = 2048;
   std::vector<uint32_t> tasks, above;
   for (uint32_t i = n; i < nodes; ++i) {
     if (tree.face_total[i] > grain) above.push_back(i);
     else if (tree.parent[i] == kInvalidIndex || tree.face_total[tree.parent[i]] > grain) tasks.push_back(i);
   }
   std::vector<ClusterQuadric> task_sums(tasks.size());
+  tbb::enumerable_thread_specific<SubtreeScratch> scratches([] {
+    SubtreeScratch s;
+    s.nodes.reserve(2 * grain);
+    s.first_child.reserve(2 * grain);
+    s.sum_index.reserve(2 * grain);
+    s.sums.reserve(grain);
+    return s;
+  });
   tbb::parallel_for(tbb::blocked_range<size_t>(0, tasks.size(), 1), [&](const tbb::blocked_range<size_t>& r) {
     Pass pass = prototype;
-    std::vector<std::pair<uint32_t, bool>> path;
-    std::vector<ClusterQuadric> pending;
-    for (size_t j = r.begin(); j != r.end(); ++j) task_sums[j] = pass.finish_subtree(tasks[j], path, pending);
+    SubtreeScratch& scratch = scratches.local();
+    for (size_t j = r.begin(); j != r.end(); ++j) task_sums[j] = pass.finish_subtree(tasks[j], scratch);
   });
   // tasks and above are in increasing id order: a child's sums by binary search.
   std::vector<ClusterQuadric> above_sums(above.size());
@@ -181,7 +250,7 @@ void compute_node_geometry(ClusterTree& tree, const TriangleMesh& mesh, const Cl
   for (size_t j = 0; j < above.size(); ++j) {
     const uint32_t node = above[j];
     above_sums[j] = sums_of(tree.children[node][0]) + sums_of(tree.children[node][1]);
-    pass.finish_internal(node, above_sums[j]);
+    pass.finish_internal(node, tree.children[node][0], tree.children[node][1], above_sums[j]);
   }
 
   // A cluster without area has no fit plane of its own: put its plane through its box centre
