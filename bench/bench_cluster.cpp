@@ -18,6 +18,18 @@
 // "1M"). Peak RSS is reset before each mesh (/proc/self/clear_refs), so every mesh reports its
 // own peak: everything the process holds at that moment (earlier meshes' leftovers included, so
 // for a clean figure run one mesh alone, e.g. --levels 0 --geodesic 224 --skip-shared).
+//
+// Phase breakdown at 71f9421 (1.31M-triangle sphere, `bench_cluster --skip-shared`, CPU-s
+// medians of 3 runs, machine shared at load 7-10, so every figure is inflated by the neighbours'
+// cache pressure): init 1.16 (dual graph 0.23, slot arrays 0.13, initial costs 0.64, heap build
+// 0.17; all TBB-parallel) | contraction 2.96 (sequential) | tree link arrays 0.09 | face order
+// 0.035 | node geometry 2.09 (parallel; 1.82-2.27, --geometry-rounds gives 1.57-1.98). Peak 294
+// bytes/face. The contraction alone (--compare-queues 3, same window): 2.37 min, 2.80 median.
+// The sequential contraction is the floor: counting the parallel phases at half their CPU-s it is
+// 63% of the build's wall (2.96 of 4.7 s here; of the ~3.1 s idle estimate that is ~1.95 s), so
+// with every other phase hidden on the second core it alone is about the 2 s. And the
+// contraction's working memory (290 bytes/face at its end) leaves no room to overlap the node
+// geometry's arrays (76 bytes per node, 152 per face) with it under the 300 bytes/face cap.
 #include <meshoptimizer.h>
 
 #include <algorithm>
