@@ -4,7 +4,9 @@
 # big physics-accuracy runs listed below (each repeats, at a larger size, code paths that smaller
 # sanitized tests already run); any sanitizer report fails the test that triggered it. CI (.ci/run)
 # runs both stages. Each stage prints its wall time and CPU seconds (user + sys of its children).
-# Figures: README's CI paragraph.
+# Figures: README's CI paragraph. ctest starts one process per test (gtest_discover_tests); most
+# of a short test's cost is that start, which is why tests/CMakeLists.txt keeps OpenImageIO (and
+# its ~260 shared libraries) out of the executables whose tests read or write no image.
 #   FACERAD_SANITIZERS=0 scripts/test.sh   skips the sanitizer stage (for a quick local run).
 #   FACERAD_SANITIZE_ALL=1 scripts/test.sh runs the whole suite under the sanitizers too.
 # Extra arguments go to both ctest runs (e.g. -R HostileMeshes; an -E of yours replaces the
@@ -77,6 +79,9 @@ sanitizer_skips=(
   # tessellate the same files; fcr and the path tracer run on generated scenes in every other test.
   'MgfCompare\.ClassroomFcrMatchesThePathTracerPerSurface'
   'MgfCompare\.OfficeFcrMatchesThePathTracerPerSurface'
+  # 5 CPU-s in Release (fcr with the near-contact options and --imprint-lamps, the path tracer at
+  # 1024 spp): Imprint.* runs the imprint on the same corridor, MgfSharedScenes.* loads it.
+  'MgfCompare\.CorridorFcrMatchesThePathTracerPerSurface'
   # 45 s: fcr on the Cornell box: Aov.LayersPresentSizedAndClusterIdsMatchTheClusterCommand (the
   # same box, fcr through the CLI), FcrPhysics.*.
   'FcrCornell\.SurfaceMeansMatchThePathTracerAndConverge'

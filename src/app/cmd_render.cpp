@@ -23,6 +23,7 @@
 #include "scene/cancellation.h"
 #include "scene/coincident_faces.h"
 #include "scene/error.h"
+#include "scene/imprint.h"
 #include "scene/log.h"
 #include "scene/memory_budget.h"
 #include "scene/output_path.h"
@@ -75,6 +76,7 @@ struct RenderSettings {
   double near_contact_reach = FcrOptions{}.near_contact_receiver_reach;
   double near_contact_source_reach = FcrOptions{}.near_contact_source_reach;
   double near_contact_min_area = FcrOptions{}.near_contact_min_element_area_fraction;
+  bool imprint_lamps = false;  // fcr: imprint lamp outlines onto the ceiling just above (scene/imprint.h)
   std::string stats_path;
 };
 
@@ -254,20 +256,33 @@ MethodResult render_fcr(const RenderInputs& in) {
   MethodResult out;
   const MergedCopies merged(in, out);  // before the two-sided split: a copy's back twin goes too
   Timer phase;
+  // --imprint-lamps: lamps hung just under a ceiling get their outlines imprinted onto it
+  // (scene/imprint.h), before the two-sided split so that both sheets of the ceiling take them.
+  std::optional<ImprintResult> imprinted;
+  std::optional<RayScene> imprinted_rays;
+  if (s.imprint_lamps) imprinted = imprint_near_parallel_faces(*merged.scene);
+  if (imprinted) {
+    out.statistics.push_back("imprint: " + std::to_string(imprinted->pairs) + " lamp outlines, " +
+                             std::to_string(imprinted->split_triangles) + " triangles split");
+    out.phase_seconds.emplace_back("imprint", phase.seconds());
+    phase.reset();
+  }
+  const Scene& unsplit = imprinted ? imprinted->scene : *merged.scene;
   // Two-sided faces (MGF's default) are solved and displayed as twin one-sided faces on a doubled
   // scene with its own ray scene (scene/two_sided.h); the displays show a face's back as its twin.
   std::optional<TwoSidedSplit> split;
   std::optional<RayScene> split_rays;
-  if (has_two_sided_triangles(*merged.scene)) {
-    split.emplace(split_two_sided(*merged.scene));
+  if (has_two_sided_triangles(unsplit)) {
+    split.emplace(split_two_sided(unsplit));
     split_rays.emplace(split->scene.mesh);
     out.phase_seconds.emplace_back("two-sided", phase.seconds());
     out.statistics.push_back("two-sided: " + std::to_string(split->scene.mesh.triangle_count() - split->user_triangle_count) +
                              " triangles solved as twin one-sided faces");
     phase.reset();
   }
-  const Scene& scene = split ? split->scene : *merged.scene;
-  const RayScene& rays = split ? *split_rays : *merged.rays;
+  if (!split && imprinted) imprinted_rays.emplace(unsplit.mesh);
+  const Scene& scene = split ? split->scene : unsplit;
+  const RayScene& rays = split ? *split_rays : imprinted ? *imprinted_rays : *merged.rays;
   const MeshTopology topology = build_topology(scene.mesh);
   const ClusterTree tree = build_cluster_tree(scene.mesh, topology);
   out.phase_seconds.emplace_back("cluster", phase.seconds());
@@ -551,6 +566,9 @@ void setup_render(CLI::App& sub) {
                  "FCR: smallest element the near-contact splits make, as a fraction of the scene's area")
       ->check(CLI::Range(1e-12, 1.0))
       ->capture_default_str();
+  sub.add_flag("--imprint-lamps", settings->imprint_lamps,
+               "FCR: split ceilings along the outlines of lamps hung just under them (gap < 0.1 x the lamp's size); "
+               "with the near-contact options it keeps the corridor's lamp light in its gap");
   sub.add_option("--stats", settings->stats_path, "FCR: write phase timings and per-round statistics to this JSON file");
   sub.add_option("--display", settings->display, "fcr display: gather (default), smooth or flat")
       ->check(CLI::IsMember({"gather", "smooth", "flat"}));

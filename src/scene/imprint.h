@@ -7,14 +7,16 @@
 // walls +17.6%). Splitting the ceiling along the lamp's projected outline puts one set of ceiling
 // faces exactly over the lamp, so clusters and elements can follow the outline: the faces over
 // the lamp see the room only through the rim, the rest see the lamp's edge-on sides and the room.
-// Measured (tests/scene/test_mgf_scenes.cpp, corridor floor / walls against the path tracer): the
-// imprint alone does NOT fix it (+8.0% / +18.1% -> +11.2% / +10.1% at --error 1e-3; the faces
-// give the refinement the outline, but at the defaults it does not split down to it, and a
-// leaf element's visibility points are uniform by area: visibility.h). With fcr's near-contact
-// splits (FcrOptions::near_contact_*, reach 1 at both ends, min area 1e-7) it does: −10.8% / +4.1% without the imprint, −1.5% / −4.0% with it. The cube's 1 m lamp: walls
-// +5.5..+6.5% -> −2.6..−3.4% with the imprint alone. So facerad render applies it only on request
-// (--imprint-lamps); the classroom's 24 lamp strips under their housings (96 pairs) come out 1-4%
-// darker with it, the office 7% darker (two pairs; +3..+4% -> −3..−4%).
+// Measured (tests/scene/test_mgf_scenes.cpp, corridor floor / walls against the path tracer, one
+// binary): the imprint alone does NOT fix it (+9.0% / +17.5% -> +11.4% / +10.1% at --error 1e-3;
+// the faces give the refinement the outline, but at the defaults it does not split down to it,
+// and a leaf element's visibility points are uniform by area: visibility.h). With fcr's
+// near-contact splits (FcrOptions::near_contact_*, reach 1 at both ends, min area 1e-7) it helps:
+// −6.6% / +2.7% without the imprint, −1.5% / −4.0% with it. The cube's 1 m lamp: walls and floor
+// +5.2..+6.2% -> −1.0..−3.4% with the imprint alone (−0.4..−2.3% with the near-contact splits
+// alone). So facerad render applies it only on request (--imprint-lamps); at --error 1e-3 the
+// classroom's judged surfaces (96 pairs: its lamp strips under their housings) come out 0.8-4.5%
+// darker with it, the office's 5.5-8.2% darker (two pairs: +2.7..+4.0% -> −2.8..−4.2%).
 //
 // Pairs: an EMITTING polygon S (the edge-connected, coplanar triangles of one material in one
 // object; a lamp quad's two triangles are one polygon, so its diagonal is not an outline) is
