@@ -437,8 +437,10 @@ TEST(MgfCompare, ClassroomFcrMatchesThePathTracerPerSurface) {
 // does not bring it under 1.5%; fcr is DARK in this room, not bright. With the lamps' outlines
 // imprinted onto the ceilings (--imprint-lamps, scene/imprint.h; A/B in one binary, a tree with
 // other engineers' uncommitted cluster/oracle and two-sided-twin changes): muur −6.9% (−6.4%
-// without), vloer −14.3% (−21.1%), plafond −2.4% (−1.3%), creme_paint −23.4% (−22.8%); none
-// judged. Left DISABLED.
+// without), vloer −14.3% (−21.1%), plafond −2.4% (−1.3%), creme_paint −23.4% (−22.8%); with
+// kNearContactOptIn and the imprint muur −4.0%, vloer −24.6%, plafond +1.0%, creme_paint −22.7%
+// (the opt-in alone −3.9%, −22.5%, +0.1%, −21.2%); none judged. The lamps' gap is not what this
+// office gets wrong. Left DISABLED.
 TEST(MgfCompare, DISABLED_HospitalFcrMatchesThePathTracerPerSurface) {  // as the classroom
   REQUIRE_SHARED_MGF();
   // hosp.mgf (the README's scene) with grey stand-ins for the ../Materials libraries it includes
