@@ -292,6 +292,10 @@ MethodResult render_fcr(const RenderInputs& in) {
   options.near_contact_receiver_reach = s.near_contact_reach;
   options.near_contact_source_reach = s.near_contact_source_reach;
   options.near_contact_min_element_area_fraction = s.near_contact_min_area;
+  // The backs of closed two-sided shells (MGF furniture) get a volume subtree of their own, so no
+  // link at a node holding both sides of a shell lights its inside (FcrOptions::two_sided_twin;
+  // tests/app/test_closed_shell.cpp: a camera inside such a box sees it dark).
+  if (split) options.two_sided_twin = split->twin;
   const MemoryBudget budget = MemoryBudget::from_option(s.max_memory);  // checked while refining
   options.memory_budget = &budget;
   const FcrResult result = solve_face_cluster_radiosity_detailed(scene, tree, rays, options);

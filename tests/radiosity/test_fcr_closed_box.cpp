@@ -64,9 +64,10 @@ Scene room_with_closed_boxes() {
 // FcrOptions::two_sided_twin): the backs of closed two-sided shells get a volume subtree of their
 // own under the root, so no node below it holds both sides of a closed shell, and a link's V is
 // measured on the side it lights. NoVolumeNodeBelowTheRootHoldsBothSidesOfASheet checks that.
-// `facerad render` does not pass the twins yet: with them, at --error 1e-3, the MgfCompare
-// classroom's image wit went −4.1% → −8.7% (its per-surface solution means −0.8..−1.4% at 1e-3,
-// −0.2% at 3e-4, while the chair legs' fronts gained +50..+70%).
+// `facerad render` passes the twins (tests/app/test_closed_shell.cpp checks it through the
+// command line). They darken the MgfCompare classroom's wit at --error 1e-3 (−4.1% → −8.5%,
+// uniformly over its wall, flat display −6.2% → −9.3%), an ε error: from 5e-4 on wit agrees with
+// and without them within 1.3 points of an 8192-spp reference, so that test runs at 3e-4.
 // Not taken: splitting every partly visible volume receiver (the near-contact receiver split
 // without its bound gate): 0.0054 here but it moved the MgfCompare classroom's wit −4.1% → −5.1%.
 TEST(FcrClosedBox, InsideOfClosedTwoSidedBoxesStaysDark) {

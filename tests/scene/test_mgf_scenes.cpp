@@ -373,7 +373,17 @@ double expect_surfaces_within_5_percent(const char* scene, const std::vector<Sur
 // 48 × 48 pixels, fcr at --error 1e-3 (5× coarser than the default), the path tracer at 256
 // samples per pixel so that its per-surface means carry < 1.5% noise (checked per surface).
 // The classroom's path tracer runs 1024 samples per pixel: at 256 its noisiest surfaces' standard
-// errors were 1.8-2.2% and none passed the 1.5% bar.
+// errors were 1.8-2.2% and none passed the 1.5% bar. Its fcr runs at --error 3e-4, not 1e-3:
+// since render_fcr gives closed two-sided shells' backs their own subtree
+// (FcrOptions::two_sided_twin), 1e-3 shows wit at −8.5%, and the pass it had there before was
+// cancellation. Against an 8192-spp reference (seed 7, wit ±1.0%), wit through the gather
+// without / with the twins: ε 1e-3 −4.6% / −8.9%, 5e-4 −1.9 / −1.7%, 3e-4 +0.1 / −0.7%, 2e-4
+// +1.6 / +0.3%: the two agree from 5e-4 on, and at 1e-3 both are ε error (flat display, against
+// the 1024-spp reference, −6.2 / −9.3%: uniform over the wall, the solution itself, not the
+// display). With the twins through this test (load ~5): fcr 17.5 s, path tracer 16.6 s wall,
+// 14.7 CPU-s in all; judged wit −0.2%, lichtgrijsgroenbruin +3.6%, tafelbladwit +1.4%; not judged
+// blauwerlichtgrijs −7.4%, lichtgrijsblauw +1.3%, chair backs −8.9%, table legs −31.6%. The
+// figures below are at 1e-3, without the twins.
 // Measured on this 2-core machine (load ~7), fcr 3.3 s wall for the whole command (~150k links),
 // the path tracer 5.0 s, the test 9 s: judged wit −3.9%, lichtgrijsgroenbruin +3.7%,
 // tafelbladwit −0.4%; not judged (reference noise > 1.5%): blauwerlichtgrijs −12.2%,
@@ -392,7 +402,7 @@ TEST(MgfCompare, ClassroomFcrMatchesThePathTracerPerSurface) {
   REQUIRE_SHARED_MGF();
   double fcr_seconds = 0, path_seconds = 0;
   const auto surfaces = compare_fcr_with_path_tracer(shared_mgf() / "salon" / "classroom.mgf", 48, 48,
-                                                     "--error 1e-3", 1024, scratch_dir(), &fcr_seconds, &path_seconds);
+                                                     "--error 3e-4", 1024, scratch_dir(), &fcr_seconds, &path_seconds);
   std::printf("classroom: fcr %.2f s, path tracer %.2f s (wall, whole command)\n", fcr_seconds, path_seconds);
   expect_surfaces_within_5_percent("classroom", surfaces, 30);
 }
