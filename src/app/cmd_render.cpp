@@ -354,7 +354,6 @@ struct MethodEntry {
   const char* name;
   RenderMethod render;
 };
-// TODO(fcr): {"fcr", render_fcr}, {"progressive", render_progressive}.
 constexpr MethodEntry kMethods[] = {
     {"pathtrace", render_pathtrace},
     {"progressive", render_progressive},
