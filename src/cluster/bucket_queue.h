@@ -62,6 +62,8 @@ class BucketQueue {
   // Pushed keys held (window and buckets), as LazyHeap::heap_size().
   size_t heap_size() const { return window_.size() + bucketed_; }
   uint64_t top() const { return from_run() ? run_.front() : window_.top(); }
+  // The sorted run's key k places after its front (kNoKey past its end), as LazyHeap::run_ahead.
+  uint64_t run_ahead(size_t k) const { return run_.ahead(k); }
   // The key top() would return after pop() (kNoKey when none would be left), as LazyHeap::second().
   uint64_t second() const {
     if (from_run()) return std::min(run_.after_front(), window_.empty() ? kNoKey : window_.top());

@@ -148,6 +148,8 @@ class SortedRun {
   bool empty() const { return cursor_ == run_.size(); }
   uint64_t front() const { return run_[cursor_]; }
   uint64_t after_front() const { return cursor_ + 1 < run_.size() ? run_[cursor_ + 1] : OctaryHeap::kNoKey; }
+  // The key k places after the front (kNoKey past the end): for prefetching what it names.
+  uint64_t ahead(size_t k) const { return cursor_ + k < run_.size() ? run_[cursor_ + k] : OctaryHeap::kNoKey; }
   void pop() {
     if ((++cursor_ & (kReleaseEntries - 1)) == 0) release_consumed();
   }
@@ -189,6 +191,8 @@ class LazyHeap {
   bool empty() const { return size() == 0; }
   size_t size() const { return heap_.size() + run_.size(); }
   uint64_t top() const { return from_run() ? run_.front() : heap_.top(); }
+  // The sorted run's key k places after its front (kNoKey past its end), whether or not it is next.
+  uint64_t run_ahead(size_t k) const { return run_.ahead(k); }
   // The key top() would return after pop() (kNoKey when none would be left), without popping:
   // the least of the run's next entry and the heap's top, or of the run's entry and the root's
   // eight children (one cache line). Lets the contraction see that a re-evaluated top is still

@@ -26,6 +26,9 @@ double process_cpu_seconds() {
   return double(ts.tv_sec) + 1e-9 * double(ts.tv_nsec);
 }
 
+// How many keys of the sorted initial run ahead of its front the contraction prefetches edges.
+constexpr size_t kRunPrefetchDistance = 8;
+
 constexpr float kDeadEdge = std::numeric_limits<float>::quiet_NaN();
 inline bool alive(float cost) { return cost == cost; }
 
@@ -120,6 +123,8 @@ struct ClusterState {
     return uint32_t(pool.size() - 1);
   }
   void prefetch_slot(uint32_t slot) const;
+  // A leaf's three corner positions (its index triple must already be in cache, or this stalls).
+  void prefetch_corners(uint32_t t) const;
 };
 
 inline int side_of(const LiveEdge& e, uint32_t slot) { return e.end[0] == slot ? 0 : 1; }
@@ -136,6 +141,9 @@ inline void prefetch_sums(const SlotSums& s) {
 // Only the floor record: that is all a deferred neighbour update reads (reading the record index
 // here to prefetch the sums would itself stall on the miss).
 void ClusterState::prefetch_slot(uint32_t slot) const { prefetch(&floors[slot]); }
+void ClusterState::prefetch_corners(uint32_t t) const {
+  for (int k = 0; k < 3; ++k) prefetch(&mesh->corner(t, k));
+}
 void ClusterState::prefetch_sums(uint32_t slot, uint32_t record) const {
   if (record != kInvalidIndex) facerad::prefetch_sums(pool[record]);
   else prefetch(&mesh->indices[3 * size_t(slot)]);
@@ -261,6 +269,12 @@ void run_contraction(std::vector<Formation>& formed, uint32_t face_count, Cluste
   const uint32_t mark = step;  // unique per contraction
   SlotFloor& la = st.floors[sa];
   SlotFloor& lb = st.floors[sb];
+  // The merge below reads both ends' sums: a record, or a leaf's corners, which hang off its index
+  // triple (two dependent misses). Start the first round now and the leaves' corner positions
+  // after the adjacency walk, so both are in cache by the time the sums are added.
+  const uint32_t record_a0 = la.record, record_b0 = lb.record;
+  st.prefetch_sums(sa, record_a0);
+  st.prefetch_sums(sb, record_b0);
 
   // The two adjacency lists are linked through the edge records, so each step of a walk waits for
   // the previous edge's miss. Both lists are walked in one loop, a step of each per turn (two
@@ -288,6 +302,8 @@ void run_contraction(std::vector<Formation>& formed, uint32_t face_count, Cluste
     if (ga != kInvalidIndex) walk_step(ga, sa, around_a);
     if (gb != kInvalidIndex) walk_step(gb, sb, around_b);
   }
+  if (record_a0 == kInvalidIndex) st.prefetch_corners(sa);
+  if (record_b0 == kInvalidIndex) st.prefetch_corners(sb);
   // Mark a's neighbours.
   for (const Neighbour& nb : around_a) {
     st.floors[nb.slot].mark_step = mark;
@@ -517,6 +533,12 @@ ClusterTree contract_dual_graph(const TriangleMesh& mesh, const MeshTopology& to
         // The key after this one is the next top whenever this iteration pops or re-queues it
         // (most do): start loading its edge now, a whole iteration before it is read.
         if (const uint64_t next = heap.second(); next != BucketQueue::kNoKey) prefetch(&st.edges[key_edge(next)]);
+        // The initial run's keys come out in cost order, their edges in no memory order: each a
+        // miss. Most iterations are short (a stale pop or a re-queue), too short for the one-ahead
+        // prefetch above to hide it, so the run's edges are fetched kRunPrefetchDistance keys ahead
+        // (the cursor moves by one per pop from the run, so each run key is prefetched once).
+        if (const uint64_t ahead = heap.run_ahead(kRunPrefetchDistance); ahead != BucketQueue::kNoKey)
+          prefetch(&st.edges[key_edge(ahead)]);
         LiveEdge& le = st.edges[e];
         const float key = key_cost(top);
         if (!alive(le.cost) || key != le.queued) {  // dead, or superseded by a lower push
