@@ -252,6 +252,12 @@ class FcrSolver {
       }
       return d;
     }
+    // Exactly nothing now or in any descendant pair (refinement_oracle.h): not worth a dormant
+    // link, let alone a split.
+    if (planar_pair_exchanges_nothing(h_, s, r)) {
+      d.action = Action::kDrop;
+      return d;
+    }
     float bound = link_power_bound(h_, s, r, estimate_[s], reflectance_of(r));
     // An exact link's error is a small fraction of the power it carries; an inexact one (faces
     // turning away, see refinement_oracle.h) may lose all of it: weigh it accordingly.
@@ -310,7 +316,35 @@ class FcrSolver {
     size_t links = 0, elements = 0, rays = 0, iterations = 0;
     double epsilon_w = 0, reflected_power = 0, refine_seconds = 0, solve_seconds = 0;
     bool refined = false;
+    bool link_cap_hit = false;  // this round stopped splitting at link_cap_
   };
+
+  // True when the links accepted so far, plus this level's accepts, plus the candidates its splits
+  // would create, exceed link_cap_. A split element not materialised yet counts as 4 children
+  // (a triangle's; cluster and volume nodes have 2), a self-split as 4² pairs.
+  bool would_exceed_link_cap(const std::vector<Decision>& decisions, size_t accepted) const {
+    size_t total = accepted;
+    for (const Decision& d : decisions) {
+      switch (d.action) {
+        case Action::kAccept: total += 1; break;
+        case Action::kDrop: break;
+        case Action::kSplitSelf: total += 16; break;
+        default: total += 4; break;
+      }
+    }
+    return total > link_cap_;
+  }
+
+  // accept() for a candidate the oracle wanted split, at the link cap. A self-link is kept as
+  // the dormant self-link the oracle keeps below ε (it carries nothing: a cluster's own exchange
+  // is what the cap gives up).
+  Decision accept_at_cap(const Candidate& c, size_t& rays_cast) const {
+    if (c.source != c.receiver) return accept(c, rays_cast);
+    Decision d;
+    d.action = Action::kAccept;
+    d.link = c.prior != kInvalidIndex ? previous_[c.prior] : Link{c.source, c.source, LinkKind::kPoint, Vec3f::Zero(), 0.0f, 0.0f};
+    return d;
+  }
 
   bool refine(float epsilon, bool first, RoundRecord& record);
   size_t solve(double& reflected_power);
@@ -360,6 +394,8 @@ class FcrSolver {
   std::vector<Rgb> ambient_, ambient_total_;
   std::vector<float> estimate_;
   size_t rays_total_ = 0;
+  size_t link_cap_ = options_.max_links > 0 ? options_.max_links : refinement_link_cap(scene_.mesh.triangle_count());
+  double emitted_luminance_ = 0;  // luminance(scene_.emitted_power()), set by run()
 };
 
 bool FcrSolver::refine(float epsilon, bool first, RoundRecord& record) {
@@ -392,6 +428,20 @@ bool FcrSolver::refine(float epsilon, bool first, RoundRecord& record) {
       for (size_t i = range.begin(); i != range.end(); ++i) decisions[i] = decide(candidates[i], epsilon, local);
     });
     record.rays += rays_cast.combine([](size_t a, size_t b) { return a + b; });
+    if (would_exceed_link_cap(decisions, accepted.size())) {
+      // The link cap (link_budget.h, refinement_link_cap): split nothing more this round, accept
+      // every candidate as it is (a new one with its visibility; an old one as it was).
+      record.link_cap_hit = true;
+      tbb::combinable<size_t> cap_rays([] { return size_t(0); });
+      tbb::parallel_for(tbb::blocked_range<size_t>(0, candidates.size(), 64), [&](const tbb::blocked_range<size_t>& range) {
+        size_t& local = cap_rays.local();
+        for (size_t i = range.begin(); i != range.end(); ++i) {
+          const Action a = decisions[i].action;
+          if (a != Action::kAccept && a != Action::kDrop) decisions[i] = accept_at_cap(candidates[i], local);
+        }
+      });
+      record.rays += cap_rays.combine([](size_t a, size_t b) { return a + b; });
+    }
     // Serial, in candidate order: element ids (and so the per-link seeds) are reproducible.
     next.clear();
     for (size_t i = 0; i < candidates.size(); ++i) {
@@ -616,7 +666,12 @@ size_t FcrSolver::solve(double& reflected_power) {
     }
     pull(reflected_power);
     const double change = std::abs(reflected_power - previous);
-    if (sweep > 0 && change <= options_.tolerance * std::max(reflected_power, 1e-30)) {
+    // Relative to the larger of the reflected and the emitted power: where the surfaces reflect
+    // far less than they emit, the clamps of the vector model (max(0, n·Ẽ), |P⃗| ≤ S) can leave
+    // the Jacobi sweeps in a limit cycle that never settles to 1e-5 of the reflected power alone
+    // (reflective book of 10^5 pages: reflected 40 ± 0.3 W of 2.9e5 emitted, 1000 sweeps, 115 s),
+    // while its image moves by < 1e-5 of what it shows. Unchanged wherever reflected ≥ emitted.
+    if (sweep > 0 && change <= options_.tolerance * std::max({reflected_power, emitted_luminance_, 1e-30})) {
       ++sweep;
       break;
     }
@@ -684,14 +739,14 @@ void FcrSolver::final_push(RadiositySolution& solution) const {
 
 std::string round_json(size_t round, const char* phase_name, const FcrSolver* /*unused*/, double epsilon_w,
                        size_t links, size_t elements, size_t rays, size_t iterations, double reflected,
-                       double refine_s, double solve_s, bool refined) {
+                       double refine_s, double solve_s, bool refined, bool link_cap_hit) {
   char buffer[512];
   std::snprintf(buffer, sizeof buffer,
                 "{\"round\": %zu, \"phase\": \"%s\", \"epsilon_w\": %.6g, \"links\": %zu, \"elements\": %zu, "
                 "\"rays\": %zu, \"iterations\": %zu, \"reflected_power\": %.8g, \"refine_seconds\": %.6f, "
-                "\"solve_seconds\": %.6f, \"refined\": %s}",
+                "\"solve_seconds\": %.6f, \"refined\": %s, \"link_cap_hit\": %s}",
                 round, phase_name, epsilon_w, links, elements, rays, iterations, reflected, refine_s, solve_s,
-                refined ? "true" : "false");
+                refined ? "true" : "false", link_cap_hit ? "true" : "false");
   return buffer;
 }
 
@@ -700,6 +755,7 @@ FcrResult FcrSolver::run() {
   RadiosityStats& stats = result.solution.stats;
   stats.method = isotropic_ ? "volume" : "fcr";
   const double emitted = luminance(scene_.emitted_power());
+  emitted_luminance_ = emitted;
   stats.emitted_power = emitted;
 
   size_t two_sided = 0;
@@ -710,6 +766,7 @@ FcrResult FcrSolver::run() {
 
   double refine_seconds = 0, solve_seconds = 0;
   double reflected = 0;
+  bool link_cap_warned = false;
   pull(reflected);  // P⃗ = Pᵉ, estimates = emission
   const double final_epsilon = options_.error * emitted;
   if (h_.element_count() > 0 && emitted > 0) {
@@ -730,8 +787,18 @@ FcrResult FcrSolver::run() {
       solve_seconds += record.solve_seconds;
       stats.rounds_json.push_back(round_json(size_t(round), "round", this, epsilon, links_.size(),
                                              h_.element_count(), record.rays, record.iterations, reflected,
-                                             record.refine_seconds, record.solve_seconds, refined));
+                                             record.refine_seconds, record.solve_seconds, refined,
+                                             record.link_cap_hit));
       log_verbose(stats.rounds_json.back());
+      if (record.link_cap_hit && !link_cap_warned) {
+        link_cap_warned = true;
+        char text[320];
+        std::snprintf(text, sizeof text,
+                      "fcr: the refinement reached its cap of %zu links (round %d, epsilon %.3g W) and accepted "
+                      "the rest of that round's links unsplit: the solution may be less accurate than --error asks",
+                      link_cap_, round, epsilon);
+        log_warning(text);
+      }
       if (!refined && level == 0) break;
       // At the final ε a round re-examines every link after the new solve raised the radiosity
       // estimates; once it splits under 1% of the links the rest of the sequence is a tail of

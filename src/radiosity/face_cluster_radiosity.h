@@ -87,12 +87,17 @@ struct FcrOptions {
   double cancellation_split_divisor = 1.0;
   int multigrid_levels = 3;
   int max_rounds = 16;
-  // A solve stops when the reflected power changes by less than this fraction between sweeps.
+  // A solve stops when the reflected power changes between sweeps by less than this fraction of
+  // the larger of the reflected and the emitted power (face_cluster_radiosity.cpp, solve).
   double tolerance = 1e-5;
   int max_iterations = 1000;
   ClusterTransfer cluster_transfer = ClusterTransfer::kVector;
   // The link structure is checked against this while refining (link_budget.h); null: unlimited.
   const MemoryBudget* memory_budget = nullptr;
+  // The most links a refinement round may produce before it stops splitting and accepts the rest
+  // as they are (link_budget.h; reported in the round's stats and by a warning); 0: the default
+  // refinement_link_cap(triangles).
+  size_t max_links = 0;
   // Per triangle its two-sided twin (TwoSidedSplit::twin, scene/two_sided.h) when the scene is a
   // two-sided split, else empty: the backs of closed two-sided shells get their own volume subtree
   // (ElementHierarchyOptions::two_sided_twin), so no link lights their inside through the outside.

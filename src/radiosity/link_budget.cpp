@@ -1,5 +1,6 @@
 #include "radiosity/link_budget.h"
 
+#include <algorithm>
 #include <array>
 #include <string>
 
@@ -29,6 +30,8 @@ uint64_t element_bytes() {
 uint64_t link_structure_bytes(size_t links, size_t elements) {
   return uint64_t(links) * link_bytes_while_refining() + uint64_t(elements) * element_bytes();
 }
+
+size_t refinement_link_cap(size_t triangles) { return std::max(kFloorLinks, kLinksPerTriangle * triangles); }
 
 void check_link_budget(const MemoryBudget* budget, size_t links, size_t elements) {
   if (!budget) return;

@@ -1,6 +1,7 @@
 #include "radiosity/refinement_oracle.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 
@@ -70,6 +71,24 @@ bool receiver_faces_source(const ElementHierarchy& h, uint32_t s, uint32_t r) {
 bool receiver_turns_away(const ElementHierarchy& h, uint32_t s, uint32_t r) {
   const LinkGeometry g = link_geometry(h, s, r);
   return g.valid && projected_area_bound(h, r, -g.omega, g.spread) <= 0.0f;
+}
+
+bool planar_pair_exchanges_nothing(const ElementHierarchy& h, uint32_t s, uint32_t r) {
+  if (!is_planar(h.kind[s]) || !is_planar(h.kind[r])) return false;
+  const std::array<Vec3f, 3>& cs = h.corners[s];
+  const std::array<Vec3f, 3>& cr = h.corners[r];
+  double scale = 1e-30;
+  for (int k = 0; k < 3; ++k) scale = std::max({scale, double(cs[k].cwiseAbs().maxCoeff()), double(cr[k].cwiseAbs().maxCoeff())});
+  // make_link's tolerance for "in the source's plane" (vector_transfer.cpp).
+  const double in_plane = 8.0 * double(std::numeric_limits<float>::epsilon()) * scale;
+  // Every corner of `b` in or behind the plane of `a` (normal n through a's first corner).
+  auto behind = [&](const std::array<Vec3f, 3>& a, const Vec3f& n, const std::array<Vec3f, 3>& b) {
+    const Vec3d nd = n.cast<double>(), a0 = a[0].cast<double>();
+    for (int k = 0; k < 3; ++k)
+      if (nd.dot(b[k].cast<double>() - a0) > in_plane) return false;
+    return true;
+  };
+  return behind(cs, h.face_normal[h.node[s]], cr) || behind(cr, h.face_normal[h.node[r]], cs);
 }
 
 float link_power_bound(const ElementHierarchy& h, uint32_t source, uint32_t receiver, float source_radiosity,

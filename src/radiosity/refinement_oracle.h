@@ -80,6 +80,16 @@ bool receiver_faces_source(const ElementHierarchy& h, uint32_t s, uint32_t r);
 // link's spread, lies wholly in the half-space turned away from s): the link carries nothing.
 bool receiver_turns_away(const ElementHierarchy& h, uint32_t s, uint32_t r);
 
+// True when s and r are both planar (triangles or sub-triangles) and one lies wholly in or behind
+// the other's plane (within a few float ulps of the coordinates, as make_link counts "in the
+// plane"): one-sided faces then exchange nothing, and since a planar element's children lie in
+// its own plane inside it (convexity), neither does any pair of their descendants. The solver
+// drops such a pair instead of splitting it: the bound above cannot see it (its spread is the
+// whole sphere once the bounding spheres overlap), so pages of a book — 10^3 triangles on one
+// edge, each behind its neighbour — were split pair by pair down to the minimum element area
+// (83k elements, 5.6 GB, 220 s of refinement at 10^3 pages) for links that all came out null.
+bool planar_pair_exchanges_nothing(const ElementHierarchy& h, uint32_t s, uint32_t r);
+
 // ρ_r · B̂_s · A_up,s · A_up,r / (π d² + A_s): an upper bound on the reflected power the link's
 // error can affect (W, luminance). Infinite when the centroids coincide.
 float link_power_bound(const ElementHierarchy& h, uint32_t source, uint32_t receiver, float source_radiosity,

@@ -256,6 +256,24 @@ TEST(HostileMeshes, CoordinatesAt1eMinus8RenderCorrectly) {
 // operations) a hang that the suite's timeout reports, and covers the same code paths.
 constexpr int kBookPages = test::kSanitizedBuild ? 100000 : 1000000;
 
+// The vertices and faces of a "book": `pages` triangles share the edge (0,0,0)-(0,1,0), their
+// third corners at y = 0.5 on the unit circle around it, page k at angle 2π(k + ½)/pages.
+std::string book_pages(int pages) {
+  std::string body = "v 0 0 0\nv 0 1 0\n";
+  body.reserve(size_t(pages) * 48);
+  char line[96];
+  for (int k = 0; k < pages; ++k) {
+    const double angle = 2.0 * M_PI * (k + 0.5) / pages;
+    std::snprintf(line, sizeof line, "v %.9f 0.5 %.9f\n", std::cos(angle), std::sin(angle));
+    body += line;
+  }
+  for (int k = 0; k < pages; ++k) {
+    std::snprintf(line, sizeof line, "f 1 2 %d\n", k + 3);
+    body += line;
+  }
+  return body;
+}
+
 TEST(HostileMeshes, AMillionFacesOnOneEdge) {
   // A "book": a million triangles share the edge (0,0,0)-(0,1,0), their third corners on a
   // circle around it. One non-manifold edge of valence 10^6; every other edge is a boundary.
@@ -263,19 +281,7 @@ TEST(HostileMeshes, AMillionFacesOnOneEdge) {
   // (an insertion sort over the hub vertex's 2·10^6 alternating half-edges).
   const fs::path dir = scratch_dir();
   constexpr int kPages = kBookPages;
-  std::string body = lamp_header() + "v 0 0 0\nv 0 1 0\n";
-  body.reserve(size_t(kPages) * 48);
-  char line[96];
-  for (int k = 0; k < kPages; ++k) {
-    const double angle = 2.0 * M_PI * (k + 0.5) / kPages;
-    std::snprintf(line, sizeof line, "v %.9f 0.5 %.9f\n", std::cos(angle), std::sin(angle));
-    body += line;
-  }
-  for (int k = 0; k < kPages; ++k) {
-    std::snprintf(line, sizeof line, "f 1 2 %d\n", k + 3);
-    body += line;
-  }
-  const fs::path obj = write_obj(dir, "book.obj", body);
+  const fs::path obj = write_obj(dir, "book.obj", lamp_header() + book_pages(kPages));
   nlohmann::json info = info_json(obj);
   EXPECT_EQ(info["triangles"], kPages);
   EXPECT_EQ(info["topology"]["non_manifold_edges"], 1);
@@ -300,6 +306,66 @@ TEST(HostileMeshes, AMillionFacesOnOneEdge) {
         }
     EXPECT_GT(max_value, 0.0) << "the book's front sides face the camera somewhere";
   }
+}
+
+// The same book with pages that reflect (ρ = 0.5) as well as emit Le = (1, 2, 3), through fcr.
+// Exact answer: page j lies in the front half-space of page k (normal (sin θ_k, 0, −cos θ_k))
+// iff θ_j ∈ θ_k − (0, π), and then page k lies behind page j's plane; so no front sees another
+// front, nothing is reflected, and every front shows exactly Le. Before the solver dropped
+// planar pairs that lie behind each other's plane (refinement_oracle.h), the oracle's bound
+// (whole-sphere spread: the pages' bounding spheres all overlap) split every pair of pages down
+// to the minimum element area: at 10^3 pages 83,087 elements, 5.6 GB and 220 s of refinement
+// (the 10^6-page book: > 608 s and 6.1 GB before it was killed). --max-memory 1G makes that old
+// behaviour fail fast (the link structure's check) instead of hanging the suite. Sanitized: 300
+// pages (the same paths; 10^3 takes ~1.7 CPU-s in Release).
+constexpr int kReflectiveBookPages = test::kSanitizedBuild ? 300 : 1000;
+
+TEST(HostileMeshes, AReflectiveBookStaysCheapAndWithinThePhysicalBound) {
+  const fs::path dir = scratch_dir();
+  constexpr int kPages = kReflectiveBookPages;
+  constexpr float kRho = 0.5f;
+  write_file(dir / "page.mtl", "newmtl page\nKd 0.5 0.5 0.5\nKe 1 2 3\n");
+  write_file(dir / "book.obj", "mtllib page.mtl\nusemtl page\n" + book_pages(kPages));
+  const fs::path out = dir / "book.exr", stats_path = dir / "stats.json";
+  const CommandResult r = run_facerad("render " + quote(dir / "book.obj") + " -o " + quote(out) +
+                                      " --width 16 --height 16 --spp 4 -q --max-memory 1G --stats " +
+                                      quote(stats_path) + " --camera 5,0.5,0.3,0,0.5,0,0,1,0,40");
+  expect_success(r, "render the reflective book");
+  std::ifstream in(stats_path);
+  nlohmann::json stats = nlohmann::json::parse(in, nullptr, false);
+  ASSERT_FALSE(stats.is_discarded()) << "no --stats JSON";
+  // The greedy cluster tree of n faces has n − 1 internal nodes: no triangle was subdivided
+  // (the old refinement made 83,087 elements of the 10^3 pages' 1,999).
+  EXPECT_LE(stats["elements"].get<double>(), 2.0 * kPages);
+  // The final solution has no link that carries light (none exists); the rounds' peak stays
+  // within a few links per pair of neighbouring page clusters (measured: 166,827 at 10^3 pages
+  // in round 1, where the coarse clusters' links still carry the vector model's error).
+  EXPECT_EQ(stats["links"].get<double>(), 0.0);
+  double peak_links = 0;
+  for (const auto& round : stats["rounds"]) {
+    peak_links = std::max(peak_links, round["links"].get<double>());
+    EXPECT_FALSE(round["link_cap_hit"].get<bool>()) << round.dump();
+  }
+  EXPECT_LE(peak_links, 200.0 * kPages);
+  // Exact reflected power: 0 (above). What fcr reflects is the vector model's error on coarse
+  // links: at most ε = --error (2e-4, the default) times the emitted power per link that the
+  // oracle accepted, and none of those is left at the end.
+  EXPECT_LE(stats["reflected_power"].get<double>(), 2e-4 * stats["emitted_power"].get<double>());
+  // Image: finite, ≥ 0, and no brighter than Le/(1 − ρ) — every face emits Le and reflects ρ of
+  // an irradiance that is at most π·max L, so max L ≤ Le + ρ·max L — and here Le itself holds
+  // exactly (nothing is reflected), which the box filter cannot exceed.
+  Image image = read_image(out);
+  double max_value = 0.0;
+  for (int y = 0; y < image.height; ++y)
+    for (int x = 0; x < image.width; ++x)
+      for (int c = 0; c < 3; ++c) {
+        const float v = image.rgb(x, y)[c];
+        ASSERT_TRUE(std::isfinite(v) && v >= 0.0f);
+        ASSERT_LE(v, kLe[c] / (1.0f - kRho) * (1.0f + 1e-6f));
+        EXPECT_LE(v, kLe[c] * (1.0f + 1e-4f)) << "pixel " << x << "," << y << " channel " << c;
+        max_value = std::max(max_value, double(v));
+      }
+  EXPECT_GT(max_value, 0.0) << "the book's front sides face the camera somewhere";
 }
 
 TEST(HostileMeshes, FacesWithARepeatedVertexKeepTheirRealTriangles) {

@@ -1,0 +1,76 @@
+// The refinement's link cap (radiosity/link_budget.h, FcrOptions::max_links): where the oracle's
+// per-link bound cannot fall by splitting, a round stops splitting at the cap, accepts what is
+// left as it is, and says so in its stats; the solution stays physical.
+//
+// Scene: a reflective "book", `pages` triangles on the edge (0,0,0)-(0,1,0), third corners on the
+// unit circle at y = 0.5, each emitting Eᵉ = 1 W/m² and reflecting ρ = 0.5. Every page's bounding
+// sphere overlaps every other's, so the oracle's bound is the whole-sphere one for every pair of
+// clusters (a 10^4-page book asked for ~10^8 links before the cap). Exact: no front sees another
+// front (tests/app/test_hostile_meshes.cpp derives it), so B = Eᵉ on every page.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <string>
+
+#include "cluster/face_clustering.h"
+#include "radiosity/face_cluster_radiosity.h"
+#include "radiosity_test_scenes.h"
+#include "scene/mesh_topology.h"
+#include "test_support.h"
+
+namespace facerad::test {
+namespace {
+
+Scene reflective_book(int pages, float reflectance) {
+  Scene scene;
+  scene.path = "generated:reflective-book";
+  const uint32_t page = add_material(scene, "page", Rgb::Constant(reflectance), Rgb::Constant(1.0f / kPi));
+  SurfaceMesh book;
+  book.positions = {Vec3f(0, 0, 0), Vec3f(0, 1, 0)};
+  for (int k = 0; k < pages; ++k) {
+    const double angle = 2.0 * kPiD * (k + 0.5) / pages;
+    book.positions.push_back(Vec3f(float(std::cos(angle)), 0.5f, float(std::sin(angle))));
+    book.indices.insert(book.indices.end(), {0u, 1u, uint32_t(k + 2)});
+  }
+  add_surface_mesh(scene, "book", book, page);
+  return scene;
+}
+
+TEST(FcrLinkCap, AReflectiveBookStopsAtTheCapSaysSoAndStaysPhysical) {
+  // 2000 pages uncapped take ~0.7M links in round 1 (0.17 n², measured 166,827 at 10^3); a cap of
+  // 50,000 is hit in round 0 or 1. Sanitized: 500 pages and a cap of 5,000, the same path.
+  const int pages = kSanitizedBuild ? 500 : 2000;
+  const size_t cap = kSanitizedBuild ? 5000 : 50000;
+  constexpr float kRho = 0.5f;
+  const Scene scene = reflective_book(pages, kRho);
+  const ClusterTree tree = build_cluster_tree(scene.mesh, build_topology(scene.mesh));
+  RayScene rays(scene.mesh);
+  FcrOptions options;
+  options.max_links = cap;
+  const FcrResult r = solve_face_cluster_radiosity_detailed(scene, tree, rays, options);
+  const RadiosityStats& stats = r.solution.stats;
+  bool hit = false;
+  for (const std::string& round : stats.rounds_json) {
+    std::printf("  %s\n", round.c_str());
+    hit |= round.find("\"link_cap_hit\": true") != std::string::npos;
+  }
+  EXPECT_TRUE(hit) << "the cap was never reached: the test no longer exercises it";
+  // A round's links: the accepted ones plus the candidates it stopped splitting, each of which is
+  // counted before it would split (as ≤ 4 children, ≤ 16 for a self-link): never above the cap.
+  EXPECT_LE(stats.links, cap);
+  // Physics: B = Eᵉ + ρ·E with E ≤ max B (a face sees at most the hemisphere at the brightest
+  // radiosity), so B ≤ Eᵉ/(1 − ρ) = 2 on every face, whatever the links; finite and ≥ Eᵉ.
+  double worst = 0;
+  for (const Rgb& b : r.solution.radiosity)
+    for (int c = 0; c < 3; ++c) {
+      ASSERT_TRUE(std::isfinite(b[c]));
+      ASSERT_GE(b[c], 1.0f - 1e-6f);
+      ASSERT_LE(b[c], 1.0f / (1.0f - kRho) * (1.0f + 1e-5f));
+      worst = std::max(worst, double(b[c]) - 1.0);
+    }
+  std::printf("  %d pages, cap %zu: %zu links, %zu elements, worst B - Ee = %.3g (exact 0), reflected %.3g of %.3g W\n",
+              pages, cap, stats.links, stats.elements, worst, stats.reflected_power, stats.emitted_power);
+}
+
+}  // namespace
+}  // namespace facerad::test
