@@ -30,6 +30,14 @@
 // with every other phase hidden on the second core it alone is about the 2 s. And the
 // contraction's working memory (290 bytes/face at its end) leaves no room to overlap the node
 // geometry's arrays (76 bytes per node, 152 per face) with it under the 300 bytes/face cap.
+// At 670e8c5 (the initial run's edges prefetched 8 keys ahead, the merge's sums before the
+// adjacency walk): contraction alone (--compare-queues 1, bucket queue, 8 runs A/B interleaved,
+// load 3.6-7.7) median 2.51 -> 2.31 CPU-s (min 2.23 -> 1.95), same hash; one full run each
+// (load ~2.5) 2.55 -> 2.52, i.e. within that run's noise. Peak 294 bytes/face both. Where the
+// loop's time goes (perf, cpu-clock): per merge ~5 lower bounds, ~4 queue pushes and only 0.5
+// exact evaluations (0.66M in the loop, 1.97M initial), so the eigen-solve is not the cost;
+// the stalls are the edge records of surfacing keys, the adjacency walk's chained edge misses and
+// leaves' index triple -> corners (leaf_sums), and first-touch page faults of the sums pool.
 #include <meshoptimizer.h>
 
 #include <algorithm>
