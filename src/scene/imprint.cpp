@@ -13,24 +13,11 @@
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
+#include "scene/disjoint_sets.h"
 #include "scene/mesh_topology.h"
 
 namespace facerad {
 namespace {
-
-// Union-find over triangles, for grouping them into polygons.
-struct ImprintDisjointSets {
-  std::vector<uint32_t> parent;
-  explicit ImprintDisjointSets(size_t n) : parent(n) { std::iota(parent.begin(), parent.end(), 0u); }
-  uint32_t find(uint32_t x) {
-    while (parent[x] != x) x = parent[x] = parent[parent[x]];
-    return x;
-  }
-  void unite(uint32_t a, uint32_t b) {
-    a = find(a), b = find(b);
-    if (a != b) parent[std::max(a, b)] = std::min(a, b);
-  }
-};
 
 struct ImprintPolygon {
   double area = 0.0;
@@ -312,7 +299,7 @@ std::optional<ImprintResult> imprint_near_parallel_faces(const Scene& scene, con
   auto centroid = [&](size_t t) -> Vec3d { return (imprint_to_d(mesh.corner(t, 0)) + imprint_to_d(mesh.corner(t, 1)) + imprint_to_d(mesh.corner(t, 2))) / 3.0; };
 
   // Polygons: triangles joined across manifold edges when they share material, object and plane.
-  ImprintDisjointSets sets(n);
+  DisjointSets sets(n);  // triangles grouped into polygons
   for (size_t e = 0; e < topology.edge_count(); ++e) {
     if (topology.edge_face_count(e) != 2) continue;
     const uint32_t f = topology.edge_faces[topology.edge_face_offsets[e]];

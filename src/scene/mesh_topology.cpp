@@ -8,29 +8,12 @@
 #include <numeric>
 #include <tbb/parallel_for.h>
 
+#include "scene/disjoint_sets.h"
 #include "scene/mesh_weld.h"
 
 namespace facerad {
 
 namespace {
-
-// Union-find over faces with path halving; union by smaller index keeps it deterministic.
-struct DisjointSets {
-  std::vector<uint32_t> parent;
-  explicit DisjointSets(size_t n) : parent(n) { std::iota(parent.begin(), parent.end(), 0u); }
-  uint32_t find(uint32_t x) {
-    while (parent[x] != x) {
-      parent[x] = parent[parent[x]];
-      x = parent[x];
-    }
-    return x;
-  }
-  void unite(uint32_t a, uint32_t b) {
-    a = find(a);
-    b = find(b);
-    if (a != b) parent[std::max(a, b)] = std::min(a, b);
-  }
-};
 
 std::array<uint32_t, 3> sorted_corners(const TriangleMesh& mesh, size_t t) {
   std::array<uint32_t, 3> v = {mesh.indices[3 * t], mesh.indices[3 * t + 1], mesh.indices[3 * t + 2]};

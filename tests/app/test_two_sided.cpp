@@ -14,6 +14,7 @@
 #include "scene/ray_scene.h"
 #include "scene/scene_loader.h"
 #include "scene/two_sided.h"
+#include "mgf_text.h"
 #include "test_support.h"
 
 namespace facerad {
@@ -23,32 +24,8 @@ namespace fs = std::filesystem;
 using test::mean_luminance;
 using test::run_facerad;
 using test::scratch_dir;
+using test::MgfText;
 using test::write_file;
-
-// MGF text of quads with their own named vertices.
-struct MgfText {
-  std::string text;
-  int vertices = 0;
-  void line(const std::string& s) { text += s + "\n"; }
-  // Quad o, o+u, o+u+v, o+v: its front (counter-clockwise side) faces u × v.
-  void quad(const Vec3f& o, const Vec3f& u, const Vec3f& v) {
-    const Vec3f corners[4] = {o, o + u, o + u + v, o + v};
-    std::string face = "f";
-    for (const Vec3f& p : corners) {
-      const std::string name = "v" + std::to_string(vertices++);
-      char buffer[128];
-      std::snprintf(buffer, sizeof buffer, "v %s =\n\tp %.9g %.9g %.9g\n", name.c_str(), p.x(), p.y(), p.z());
-      text += buffer;
-      face += " " + name;
-    }
-    line(face);
-  }
-  // The unit cube [0,1]³ with every wall's front facing inward.
-  void inward_unit_cube() {
-    const Vec3f x(1, 0, 0), y(0, 1, 0), z(0, 0, 1), o(0, 0, 0);
-    quad(o, y, z), quad(x, z, y), quad(o, z, x), quad(y, x, z), quad(o, x, y), quad(z, y, x);
-  }
-};
 
 Scene load_text(const std::string& text, const char* name = "scene.mgf") {
   const fs::path path = scratch_dir() / name;
