@@ -65,6 +65,26 @@ float irradiance_strength(const ElementHierarchy& h, uint32_t r, const ChannelVe
   return sum;
 }
 
+// sin α of element e's normal cone (half-angle α), infinite for a cone wider than a hemisphere:
+// a vector v faces every normal of the cone (n·v ≥ 0) iff axis·v ≥ |v| sin α, and none of them
+// iff axis·v ≤ −|v| sin α (the solver's test, face_cluster_radiosity.cpp).
+float gather_cone_sin_half_angle(const ElementHierarchy& h, uint32_t e) {
+  const float c = h.cone[e].cos_half_angle;
+  return c > 0.0f ? std::sqrt(std::max(0.0f, 1.0f - c * c)) : std::numeric_limits<float>::infinity();
+}
+
+// Whether a link's vector irradiance e at receiver r faces every face below r in every channel
+// (n·e ≥ 0 on each): a planar receiver's links all do (make_link); a cluster's when e lies in
+// the front half-space of its whole normal cone.
+bool faces_every_face_below(const ElementHierarchy& h, uint32_t r, const ChannelVectors& e) {
+  if (is_planar(h.kind[r])) return true;
+  const Vec3f& axis = h.cone[r].axis;
+  const float sin_half_angle = gather_cone_sin_half_angle(h, r);
+  for (int ch = 0; ch < 3; ++ch)
+    if (!(axis.dot(e[ch]) >= e[ch].norm() * sin_half_angle) && e[ch].squaredNorm() > 0.0f) return false;
+  return true;
+}
+
 }  // namespace
 
 std::vector<uint32_t> triangle_elements(const ElementHierarchy& h, size_t triangle_count) {
@@ -97,6 +117,7 @@ GatherContext make_gather_context(const Scene& scene, const FcrResult& result, c
   const float roulette = std::max(share, options.roulette_share);
   std::vector<float> probability(result.links.size(), 1.0f);
   c.folded_irradiance.assign(ne, zero_channel_vectors());
+  std::vector<uint8_t> nonfront(result.links.size(), 0);
   if (share > 0.0f) {
     auto split_links = [&](size_t begin, size_t end) {
       for (size_t i = begin; i < end; ++i) {
@@ -108,8 +129,15 @@ GatherContext make_gather_context(const Scene& scene, const FcrResult& result, c
         const float strength = irradiance_strength(h, r, e);
         if (strength >= share * total && total > 0.0f) continue;
         // Folded; a roulette candidate (traced with probability ∝ its strength) when enabled.
+        // A link that faces every face below its receiver (n·Ẽ_link ≥ 0 on each) joins the folded
+        // vector; one that does not (a cluster receiver whose sources lie all round it) is kept
+        // apart, and each triangle below sums its clamped values (nonfront_folded, below).
         probability[i] = options.roulette_share > 0.0f && total > 0.0f ? strength / (roulette * total) : 0.0f;
-        for (int ch = 0; ch < 3; ++ch) c.folded_irradiance[r][ch] += e[ch];
+        if (faces_every_face_below(h, r, e)) {
+          for (int ch = 0; ch < 3; ++ch) c.folded_irradiance[r][ch] += e[ch];
+        } else {
+          nonfront[i] = 1;
+        }
       }
     };
     // The solver's links come sorted by receiver: in parallel over whole receivers' runs, so no
@@ -126,14 +154,14 @@ GatherContext make_gather_context(const Scene& scene, const FcrResult& result, c
     } else {
       split_links(0, result.links.size());
     }
-    // Push: ids grow from parent to child, so one forward sweep sums every chain.
+    // Push: ids grow from parent to child, so one forward sweep sums every chain. Only links
+    // that face every face below their receiver are in it, so n·folded ≥ 0 at every face.
     for (uint32_t e = 0; e < ne; ++e) {
       const uint32_t p = h.parent[e];
       if (p != kInvalidIndex)
         for (int ch = 0; ch < 3; ++ch) c.folded_irradiance[e][ch] += c.folded_irradiance[p][ch];
     }
   }
-
   // Links grouped by receiver, traced ones first (counting sort, stable, so the gather order
   // is the solver's), then the roulette candidates with their cumulative hazards.
   std::vector<uint32_t> traced_count(ne, 0), roulette_count(ne, 0);
@@ -175,6 +203,42 @@ GatherContext make_gather_context(const Scene& scene, const FcrResult& result, c
   c.folded_links = result.links.size() - c.traced_links;
 
   c.triangle_element = triangle_elements(h, nf);
+
+  // The folded links that do not face every face below their receiver (links at cluster
+  // receivers from sources all round them), clamped one by one per triangle below:
+  //   nonfront_folded[t] = Σ_i max(0, n_t·Ẽ_i)   over those links at t's element and ancestors.
+  // Why not in the folded vector: their sum points every way, so n·Σ can be far below 0 where
+  // each link brings ≥ 0 (a traced link is clamped at x: cos > 0); a roulette pick then adds
+  // (traced − n·Ẽ_i)/p, unbiased but with a large negative baseline, and the clamp of each
+  // sample's irradiance at 0 keeps exactly the picks: the reflective book (2000 pages, 50,000-
+  // link cap) read n·Σ = −26.8 W/m², picks +5.6 each, pixels 4.9 × Le (single samples 19.9 ×;
+  // the 10^4-page CLI book 77 ×) where every front shows exactly Le. Clamped one by one, the
+  // baseline is ≥ 0 and is at most what tracing every link unoccluded gives (each term is the
+  // solver's bounded point law toward one receiver), and a pick's control variate is the same
+  // clamped term, so the roulette stays unbiased for the traced sum. Sub-triangles are planar
+  // receivers (all their links face them): a triangle's value serves all its sub-elements.
+  {
+    std::vector<uint32_t> begin(ne + 1, 0);
+    for (size_t i = 0; i < result.links.size(); ++i)
+      if (nonfront[i]) ++begin[result.links[i].receiver + 1];
+    for (size_t e = 0; e < ne; ++e) begin[e + 1] += begin[e];
+    std::vector<ChannelVectors> vectors(begin[ne]);
+    std::vector<uint32_t> cursor(begin.begin(), begin.end() - 1);
+    for (size_t i = 0; i < result.links.size(); ++i)
+      if (nonfront[i]) vectors[cursor[result.links[i].receiver]++] = solver_link_irradiance(result, result.links[i]);
+    c.nonfront_folded.assign(nf, Rgb::Zero());
+    if (!vectors.empty())
+      tbb::parallel_for(tbb::blocked_range<size_t>(0, nf), [&](const tbb::blocked_range<size_t>& b) {
+        for (size_t t = b.begin(); t < b.end(); ++t) {
+          const Vec3f& n = h.face_normal[t];
+          Rgb sum = Rgb::Zero();
+          for (uint32_t e = c.triangle_element[t]; e != kInvalidIndex; e = h.parent[e])
+            for (uint32_t k = begin[e]; k < begin[e + 1]; ++k)
+              for (int ch = 0; ch < 3; ++ch) sum[ch] += std::max(0.0f, n.dot(vectors[k][ch]));
+          c.nonfront_folded[t] = sum;
+        }
+      });
+  }
 
   if (options.source_tables && h.face_area_prefix.size() == h.face_order.size() + 1) {
     const TriangleMesh& mesh = scene.mesh;
@@ -218,6 +282,12 @@ uint32_t GatherContext::leaf_at(uint32_t t, const Vec3f& p) const {
     }
     e = best;
   }
+  return e;
+}
+
+Rgb GatherContext::folded_at(uint32_t t, uint32_t leaf, const Vec3f& n) const {
+  Rgb e = t < nonfront_folded.size() ? nonfront_folded[t] : Rgb::Zero();
+  for (int ch = 0; ch < 3; ++ch) e[ch] += n.dot(folded_irradiance[leaf][ch]);
   return e;
 }
 
@@ -425,9 +495,7 @@ Rgb gather_links(const GatherContext& context, uint32_t t, uint32_t leaf, const 
   const SurfaceSample from{x, n, t};
 
   // The folded links: the solver's vector irradiance, received with this point's normal.
-  Rgb irradiance;
-  const ChannelVectors& folded = context.folded_irradiance[leaf];
-  for (int ch = 0; ch < 3; ++ch) irradiance[ch] = n.dot(folded[ch]);
+  Rgb irradiance = context.folded_at(t, leaf, n);
   for (uint32_t r = leaf; r != kInvalidIndex; r = h.parent[r]) {
     const uint32_t begin = context.link_begin[r], roulette = context.roulette_begin[r], end = context.link_begin[r + 1];
     for (uint32_t li = begin; li < roulette; ++li)
@@ -445,8 +513,14 @@ Rgb gather_links(const GatherContext& context, uint32_t t, uint32_t leaf, const 
       const uint32_t link_index = context.link_order[li];
       const float p = context.trace_probability[li];
       irradiance += traced_link_irradiance(context, link_index, from, k, p, options, rng, visibility_rays, to, visible);
+      // The control variate is what the fold holds for this link at x: n·Ẽ (≥ 0) for a link in
+      // the folded vector, max(0, n·Ẽ) for one kept apart in nonfront_folded.
       const ChannelVectors solver = solver_link_irradiance(result, result.links[link_index]);
-      for (int ch = 0; ch < 3; ++ch) irradiance[ch] -= n.dot(solver[ch]) / p;
+      const bool front = faces_every_face_below(h, r, solver);
+      for (int ch = 0; ch < 3; ++ch) {
+        const float held = n.dot(solver[ch]);
+        irradiance[ch] -= (front ? held : std::max(0.0f, held)) / p;
+      }
       base = hazard[li];
       ++li;
     }

@@ -122,14 +122,21 @@ struct GatherContext {
   // source's visibility points are drawn among its sub-triangles (sample_element_by_power).
   std::vector<float> planar_luminance;
   // Per element: Σ of the folded links' vector irradiance at the element and all its ancestors
-  // (the solver's push), so a pixel reads one vector per channel: E_folded = n·folded[leaf].
+  // (the solver's push), over the links that face every face below their receiver (n·Ẽ ≥ 0 on
+  // each), so a pixel reads one vector per channel: n·folded[leaf].
   std::vector<ChannelVectors> folded_irradiance;
+  // Per mesh triangle t: Σ max(0, n_t·Ẽ_link) over the other folded links (at t's element and its
+  // ancestors), clamped one by one (make_gather_context says why). E_folded = folded_at(t, leaf, n).
+  std::vector<Rgb> nonfront_folded;
   std::vector<uint32_t> receiver_link_count;  // per element: all its links (traced + folded)
   std::vector<SourceFace> source_faces;       // per face_order position (GatherOptions::source_tables)
   size_t traced_links = 0, folded_links = 0;
 
   // The leaf element holding point p on mesh triangle t (descends into sub-triangles).
   uint32_t leaf_at(uint32_t t, const Vec3f& p) const;
+  // The folded links' irradiance at a point of triangle t (normal n) in leaf: n·folded[leaf] +
+  // nonfront_folded[t].
+  Rgb folded_at(uint32_t t, uint32_t leaf, const Vec3f& n) const;
   // Links (traced and folded) arriving at element e and all its ancestors.
   size_t gathered_link_count(uint32_t leaf) const;
 };
