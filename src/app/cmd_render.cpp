@@ -76,6 +76,9 @@ struct RenderSettings {
   double near_contact_reach = FcrOptions{}.near_contact_receiver_reach;
   double near_contact_source_reach = FcrOptions{}.near_contact_source_reach;
   double near_contact_min_area = FcrOptions{}.near_contact_min_element_area_fraction;
+  // fcr: links per refinement round before it stops splitting (0: the default cap). Signed, so that
+  // CLI11 rejects a negative count instead of wrapping it to a huge unsigned one.
+  int64_t max_links = 0;
   bool imprint_lamps = false;  // fcr: imprint lamp outlines onto the ceiling just above (scene/imprint.h)
   std::string stats_path;
 };
@@ -292,6 +295,7 @@ MethodResult render_fcr(const RenderInputs& in) {
   options.near_contact_receiver_reach = s.near_contact_reach;
   options.near_contact_source_reach = s.near_contact_source_reach;
   options.near_contact_min_element_area_fraction = s.near_contact_min_area;
+  options.max_links = size_t(s.max_links);
   // The backs of closed two-sided shells (MGF furniture) get a volume subtree of their own, so no
   // link at a node holding both sides of a shell lights its inside (FcrOptions::two_sided_twin;
   // tests/app/test_closed_shell.cpp: a camera inside such a box sees it dark).
@@ -568,6 +572,11 @@ void setup_render(CLI::App& sub) {
   sub.add_option("--near-contact-min-area", settings->near_contact_min_area,
                  "FCR: smallest element the near-contact splits make, as a fraction of the scene's area")
       ->check(CLI::Range(1e-12, 1.0))
+      ->capture_default_str();
+  sub.add_option("--max-links", settings->max_links,
+                 "FCR: links a refinement round may make before it stops splitting and accepts the rest coarser, "
+                 "with a warning (0: max(4M, 4 x triangles))")
+      ->check(CLI::Range(int64_t(0), int64_t(1000000000000)))
       ->capture_default_str();
   sub.add_flag("--imprint-lamps", settings->imprint_lamps,
                "FCR: split ceilings along the outlines of lamps hung just under them (gap < 0.1 x the lamp's size); "

@@ -368,6 +368,50 @@ TEST(HostileMeshes, AReflectiveBookStaysCheapAndWithinThePhysicalBound) {
   EXPECT_GT(max_value, 0.0) << "the book's front sides face the camera somewhere";
 }
 
+// --max-links on the command line: the same reflective book at 2,000 pages (300 under the
+// sanitizers), whose coarse page clusters cannot get under ε by splitting (49a4f73: links grow
+// with (1/ε)², not with the pages), capped low enough to be hit. The cap must say so on stderr and
+// in --stats, keep every round at or under it, and leave an image within the physical bound
+// (every front shows Le exactly; the gather's capped coarse links are clamped one by one,
+// final_gather.cpp, so no pixel may exceed Le/(1 − ρ)).
+TEST(HostileMeshes, MaxLinksCapsTheRefinementSaysSoAndStaysPhysical) {
+  const fs::path dir = scratch_dir();
+  constexpr int kPages = test::kSanitizedBuild ? 300 : 2000;
+  constexpr int kCap = test::kSanitizedBuild ? 5000 : 50000;
+  constexpr float kRho = 0.5f;
+  write_file(dir / "page.mtl", "newmtl page\nKd 0.5 0.5 0.5\nKe 1 2 3\n");
+  write_file(dir / "book.obj", "mtllib page.mtl\nusemtl page\n" + book_pages(kPages));
+  const fs::path out = dir / "book.exr", stats_path = dir / "stats.json";
+  const CommandResult r = run_facerad("render " + quote(dir / "book.obj") + " -o " + quote(out) +
+                                      " --width 16 --height 16 --spp 4 --max-links " + std::to_string(kCap) +
+                                      " --error 2e-5 --stats " + quote(stats_path) +
+                                      " --camera 5,0.5,0.3,0,0.5,0,0,1,0,40");
+  expect_success(r, "render the reflective book with --max-links");
+  EXPECT_NE(r.output.find("reached its cap of " + std::to_string(kCap) + " links"), std::string::npos) << r.output;
+  std::ifstream in(stats_path);
+  nlohmann::json stats = nlohmann::json::parse(in, nullptr, false);
+  ASSERT_FALSE(stats.is_discarded()) << "no --stats JSON";
+  bool hit = false;
+  for (const auto& round : stats["rounds"]) {
+    hit = hit || round["link_cap_hit"].get<bool>();
+    EXPECT_LE(round["links"].get<double>(), double(kCap)) << round.dump();
+  }
+  EXPECT_TRUE(hit) << "the cap was never reached: the test no longer exercises it";
+  Image image = read_image(out);
+  for (int y = 0; y < image.height; ++y)
+    for (int x = 0; x < image.width; ++x)
+      for (int c = 0; c < 3; ++c) {
+        const float v = image.rgb(x, y)[c];
+        ASSERT_TRUE(std::isfinite(v) && v >= 0.0f);
+        ASSERT_LE(v, kLe[c] / (1.0f - kRho) * (1.0f + 1e-6f)) << "pixel " << x << "," << y;
+      }
+  // A negative cap is a usage error, not a huge unsigned one.
+  const CommandResult bad = run_facerad("render " + quote(dir / "book.obj") + " -o " + quote(dir / "bad.exr") +
+                                        " --max-links -1");
+  EXPECT_NE(bad.exit_code, 0) << bad.output;
+  EXPECT_FALSE(fs::exists(dir / "bad.exr"));
+}
+
 TEST(HostileMeshes, FacesWithARepeatedVertexKeepTheirRealTriangles) {
   const fs::path dir = scratch_dir();
   // "f 1 1 3": nothing; "f 1 2 2 3 4": a quad written with a repeated corner.
