@@ -141,10 +141,13 @@ MethodResult render_pathtrace(const RenderInputs& in) {
   options.seed = in.settings.seed;
   options.progress = !in.settings.quiet;
   options.cancel = &cancel_flag();
+  options.variance = parse_aov_list(in.settings.aov).variance;  // run_render refused the others
   MethodResult out;
   const MergedCopies merged(in, out);
   PathTraceResult r = path_trace(*merged.scene, *merged.rays, in.camera, options);
   out.image = std::move(r.image);
+  // The variance of each pixel's mean, (W·sr⁻¹·m⁻²)² (render/aov.h, render/path_tracer.h).
+  if (options.variance) out.layers.push_back({"variance", std::move(r.variance)});
   const RayCounts& rays = r.stats.rays;
   out.metadata.insert(out.metadata.end(),
                       {{"facerad:spp", std::to_string(options.samples_per_pixel)},
@@ -422,6 +425,19 @@ void run_render(const RenderSettings& s) {
       throw CLI::ValidationError("--preview", "the preview path must differ from the scene and the output");
   }
   if (s.spp <= 0) throw CLI::ValidationError("--spp", "must be positive");
+  {
+    const AovRequest aov = parse_aov_list(s.aov);
+    if (aov.variance && s.method != "pathtrace")
+      throw CLI::ValidationError("--aov", "variance is the path tracer's (--method pathtrace)");
+    if (aov.variance && s.spp < 2)
+      throw CLI::ValidationError("--aov", "variance needs --spp 2 or more (one sample has no spread)");
+    // Half floats have 11 significant bits and flush below 6e-8: a pixel's variance (here often
+    // 1e-8..1e-6) would come out as a few steps of round-off or as 0, read as "noise-free".
+    if (aov.variance && s.half) throw CLI::ValidationError("--aov", "variance is written in float only (drop --half)");
+    if (aov.any() && s.method == "pathtrace")
+      throw CLI::ValidationError("--aov", "the path tracer writes only variance; albedo, normal, depth, element, "
+                                          "cluster and links are fcr's");
+  }
   const MemoryBudget budget = MemoryBudget::from_option(s.max_memory);
   // Ctrl-C from here on stops the render cleanly (the path tracer polls the cancel flag).
   install_interrupt_handler();
@@ -593,7 +609,9 @@ void setup_render(CLI::App& sub) {
   sub.add_option("--crease-angle", settings->crease_angle_deg, "Smooth display: no averaging across sharper creases (degrees)")
       ->check(CLI::Range(0.0f, 180.0f))
       ->capture_default_str();
-  sub.add_option("--aov", settings->aov, "fcr: extra EXR layers, comma-separated: albedo,normal,depth,element,cluster,links");
+  sub.add_option("--aov", settings->aov,
+                 "Extra EXR layers, comma-separated: fcr albedo,normal,depth,element,cluster,links; pathtrace "
+                 "variance (of each pixel's mean, per channel and of (R+G+B)/3, (W sr^-1 m^-2)^2)");
   sub.add_option("--aov-clusters", settings->aov_clusters, "Cluster AOV: K of the partition (as facerad cluster -k)")
       ->check(CLI::PositiveNumber)
       ->capture_default_str();

@@ -23,8 +23,9 @@ AovRequest parse_aov_list(const std::string& list, const std::string& option) {
     else if (name == "element") r.element = true;
     else if (name == "cluster") r.cluster = true;
     else if (name == "links") r.links = true;
+    else if (name == "variance") r.variance = true;
     else
-      throw InputError(option + ": unknown AOV '" + name + "' (albedo, normal, depth, element, cluster, links)");
+      throw InputError(option + ": unknown AOV '" + name + "' (albedo, normal, depth, element, cluster, links, variance)");
   }
   return r;
 }

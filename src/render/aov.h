@@ -10,6 +10,10 @@
 //   links.count      links gathered at the pixel's leaf element (its own and its ancestors'): a
 //                    heat map of where the solver spent its links
 // The background is −1 in the id channels and 0 elsewhere.
+// The path tracer has one layer of its own, not sampled at the pixel centre but from its samples:
+//   variance.R/G/B/grey  variance of the pixel's mean radiance, (W·sr⁻¹·m⁻²)², per channel and of
+//                        the grey value (R + G + B)/3 (path_tracer.h: s²/N from the pixel's N
+//                        samples); a mean over n pixels has the standard error √(Σ variance)/n
 #pragma once
 #include <string>
 #include <vector>
@@ -24,6 +28,8 @@ namespace facerad {
 
 struct AovRequest {
   bool albedo = false, normal = false, depth = false, element = false, cluster = false, links = false;
+  bool variance = false;  // the path tracer's (not a primary-hit layer: render_aovs leaves it out)
+  // Any of the primary-hit layers render_aovs makes.
   bool any() const { return albedo || normal || depth || element || cluster || links; }
 };
 

@@ -142,6 +142,11 @@ PathTraceResult path_trace(const Scene& scene, const RayScene& rays, const Camer
   const CameraRays camera_rays(camera, spp);
   result.image = Image(width, height, 3);
   if (options.standard_error) result.standard_error = Image(width, height, 3);
+  if (options.variance) {
+    result.variance = Image(width, height, 4);
+    result.variance.channel_names = {"R", "G", "B", "grey"};
+  }
+  const bool track_variance = options.standard_error || options.variance;
 
   const int tiles_x = (width + tile - 1) / tile, tiles_y = (height + tile - 1) / tile;
   const int tile_count = tiles_x * tiles_y;
@@ -165,20 +170,34 @@ PathTraceResult path_trace(const Scene& scene, const RayScene& rays, const Camer
         }
         for (int x = x0; x < x1; ++x) {
           Rng rng(uint64_t(y) * uint64_t(width) + uint64_t(x), options.seed);
-          Eigen::Array3d sum = Eigen::Array3d::Zero(), sum_sq = Eigen::Array3d::Zero();
+          Eigen::Array3d sum = Eigen::Array3d::Zero();
+          // Welford: running mean and sum of squared deviations of (R, G, B, grey). Unlike
+          // Σx² − (Σx)²/N it cannot cancel catastrophically, and equal samples give exactly 0.
+          Eigen::Array4d running_mean = Eigen::Array4d::Zero(), m2 = Eigen::Array4d::Zero();
           for (int s = 0; s < spp; ++s) {
             Vec3f d = camera_rays.direction(x, y, s, rng);
             Eigen::Array3d L = tracer.radiance(camera_rays.eye(), d, rng, counts).cast<double>();
             sum += L;
-            sum_sq += L * L;
+            if (track_variance) {
+              const Eigen::Array4d v(L[0], L[1], L[2], (L[0] + L[1] + L[2]) / 3.0);
+              const Eigen::Array4d delta = v - running_mean;
+              running_mean += delta / double(s + 1);
+              m2 += delta * (v - running_mean);
+            }
           }
           Eigen::Array3d mean = sum / double(spp);
           result.image.set_rgb(x, y, mean.cast<float>());
-          if (options.standard_error) {
+          if (track_variance) {
             // Unbiased sample variance of one sample, divided by N: the variance of the mean.
-            Eigen::Array3d var = Eigen::Array3d::Zero();
-            if (spp > 1) var = ((sum_sq - sum * mean) / double(spp - 1)).max(0.0);
-            result.standard_error.set_rgb(x, y, (var / double(spp)).sqrt().cast<float>());
+            // One sample says nothing about its spread: +inf, never to be read as noise-free.
+            const Eigen::Array4d var_of_mean =
+                spp > 1 ? Eigen::Array4d(m2 / (double(spp - 1) * double(spp)))
+                        : Eigen::Array4d::Constant(std::numeric_limits<double>::infinity());
+            if (options.standard_error) result.standard_error.set_rgb(x, y, var_of_mean.head<3>().sqrt().cast<float>());
+            if (options.variance) {
+              float* p = result.variance.at(x, y);
+              for (int c = 0; c < 4; ++c) p[c] = float(var_of_mean[c]);
+            }
           }
         }
       }

@@ -36,6 +36,7 @@ struct PathTraceOptions {
   int tile_size = 16;
   bool progress = true;         // progress bar on stderr (still subject to progress_enabled())
   bool standard_error = false;  // also estimate each pixel's standard error from its samples
+  bool variance = false;        // also the variance of each pixel's mean (PathTraceResult::variance)
   // When set and becoming true, rendering stops at the next pixel row; unfinished pixels stay
   // black (PathTraceStats::tiles_done counts the complete tiles). For a clean Ctrl-C.
   const std::atomic<bool>* cancel = nullptr;
@@ -64,9 +65,22 @@ struct PathTraceStats {
   double rays_per_second() const { return render_seconds > 0.0 ? double(rays.total()) / render_seconds : 0.0; }
 };
 
+// The Monte Carlo error of a pixel, from its own samples: their unbiased sample variance s² (Welford's
+// update, so N equal samples give exactly 0) divided by N, the variance of the pixel's mean, in
+// (W·sr⁻¹·m⁻²)². It treats the N samples as independent draws over the pixel square; the first m²
+// are stratified (camera_rays.h), which can only lower the mean's true variance, by the part that
+// is the radiance's own variation across the pixel (none where the pixel sees one smooth surface):
+// an upper bound, exact for unstratified counts (N < 4) and smooth pixels. N = 1 gives +inf.
+// Pixels draw from independent RNG streams, so the variance of a mean over n pixels is
+// Σ variance / n²: the standard error of a per-surface mean, without the surface's real variation
+// that the pixels' spread would count.
 struct PathTraceResult {
   Image image;           // linear radiance, RGB
-  Image standard_error;  // per pixel and channel, when options.standard_error (else empty)
+  Image standard_error;  // per pixel and channel, when options.standard_error (else empty): √(s²/N)
+  // When options.variance: 4 channels R, G, B, grey (else empty): s²/N of each channel and of the
+  // grey value (R + G + B)/3, whose variance is not a function of the three channels' (they are
+  // correlated: one path carries all three).
+  Image variance;
   PathTraceStats stats;
 };
 

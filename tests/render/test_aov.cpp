@@ -1,11 +1,15 @@
 // AOV layers of `facerad render --method fcr --aov ...`: present, of the image's size, and the
-// cluster ids the same partition as `facerad cluster -k K --ids` (one piece of code).
+// cluster ids the same partition as `facerad cluster -k K --ids` (one piece of code); the path
+// tracer's variance layer.
 #include <gtest/gtest.h>
 
 #include <set>
 #include <sstream>
 
 #include "render/image_io.h"
+#include "render/path_tracer.h"
+#include "scene/ray_scene.h"
+#include "scene/scene_loader.h"
 #include "test_support.h"
 
 namespace facerad::test {
@@ -41,6 +45,49 @@ TEST(Aov, LayersPresentSizedAndClusterIdsMatchTheClusterCommand) {
   float most = 0;
   for (float v : links.pixels) most = std::max(most, v);
   EXPECT_GT(most, 0.0f);  // the visible surfaces receive links
+}
+
+// `render --method pathtrace --aov variance`: the layer is the path tracer's per-pixel variance
+// (path_tracer.h, tested against independent seeds in test_path_tracer_variance.cpp) bit for bit,
+// not, say, its square root; and the command refuses what it could not write honestly.
+TEST(Aov, PathTracerWritesItsPixelVarianceAndRefusesWhatItCannotWrite) {
+  const auto dir = scratch_dir();
+  const std::string scene_path = (source_dir() / "scenes/cornell-box/cornell-box.json").string();
+  const std::string exr = (dir / "pt.exr").string();
+  const std::string common = "render " + scene_path + " --method pathtrace -q --width 16 --height 12 --seed 5 ";
+  CommandResult r = run_facerad(common + "--spp 8 --aov variance -o " + exr);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const Image written = read_image_channels(exr, {"variance.R", "variance.G", "variance.B", "variance.grey"});
+
+  const Scene scene = load_scene(scene_path);
+  RayScene rays(scene.mesh);
+  Camera camera = scene.camera_or_framing();
+  camera.width = 16;
+  camera.height = 12;
+  PathTraceOptions options;
+  options.samples_per_pixel = 8;
+  options.seed = 5;
+  options.progress = false;
+  options.variance = true;
+  const PathTraceResult expected = path_trace(scene, rays, camera, options);
+  ASSERT_EQ(written.pixels.size(), expected.variance.pixels.size());
+  size_t positive = 0;
+  for (size_t i = 0; i < written.pixels.size(); ++i) {
+    ASSERT_EQ(written.pixels[i], expected.variance.pixels[i]) << i;
+    positive += written.pixels[i] > 0.0f;
+  }
+  EXPECT_GT(positive, written.pixels.size() / 2);  // the box is noisy at 8 samples
+
+  // Variance is the path tracer's; fcr's layers are not; one sample has no spread; half floats
+  // would round typical variances away.
+  for (const std::string& bad : {std::string("render ") + scene_path + " --method fcr -q --aov variance -o " + exr,
+                                 common + "--spp 8 --aov albedo -o " + exr,
+                                 common + "--spp 1 --aov variance -o " + exr,
+                                 common + "--spp 8 --aov variance --half -o " + exr}) {
+    r = run_facerad(bad);
+    EXPECT_NE(r.exit_code, 0) << bad;
+    EXPECT_NE(r.output.find("--aov"), std::string::npos) << bad << ": " << r.output;
+  }
 }
 
 }  // namespace
