@@ -11,7 +11,16 @@ namespace facerad {
 Link make_link(const ElementHierarchy& h, uint32_t source, uint32_t receiver, float visibility);
 
 // True when the link can carry no light at all.
-inline bool is_null_link(const Link& link) { return link.vector.isZero() || (link.kind == LinkKind::kPoint && link.gain <= 0); }
+// Exactly zero, not Eigen's isZero(): that compares every component with an ABSOLUTE 1e-5 (float's
+// dummy precision), and a polygon link's vector is the source's form factor, which is that small
+// for any small source at a few metres (a 1 cm² piece 3 m away: |F| ≈ 4e-6). Such links were
+// filed as dormant and their light lost wherever the near-contact splits cut sources finely: a
+// two-sided lamp in a black housing (the classroom's, one in a closed room; source reach 1, near-
+// contact minimum area 1e-7) lit the room 1.9-8.9% too dark, within 0.9% with the exact test
+// (test_fcr_near_contact.cpp, TinySourcesKeepTheirLight).
+inline bool is_null_link(const Link& link) {
+  return link.vector == Vec3f::Zero() || (link.kind == LinkKind::kPoint && link.gain <= 0);
+}
 
 // π × the radiant intensity of a cluster toward the unit direction ω, per channel: the vector
 // model's max(0, P⃗·ω), P⃗ = Σ B_f A_f n_f, plus the source-side isotropic remainder

@@ -147,5 +147,58 @@ TEST(FcrNearContact, DISABLED_TwoSidedLampOneMillimetreUnderTheCeilingOfABrightF
   two_sided_lamp_under_the_ceiling_of_a_furnace(0.8f);
 }
 
+// Point-to-parallel-rectangle form factor, the point at height h above one corner of an a × b
+// rectangle (Howell's catalogue B-3).
+double corner_rectangle_form_factor(double a, double b, double h) {
+  const double x = a / h, y = b / h, sx = std::sqrt(1 + x * x), sy = std::sqrt(1 + y * y);
+  return (x / sx * std::atan(y / sx) + y / sy * std::atan(x / sy)) / (2.0 * kPiD);
+}
+
+// The near-contact splits cut sources down to 1e-7 of the scene's area, and a polygon link's
+// vector is the source's form factor, as small as such a piece: a link whose vector was below
+// 1e-5 in every component (Eigen's isZero(), float precision) was filed as carrying nothing
+// (vector_transfer.h, is_null_link) and its light was lost. Here the whole scene's light comes
+// through such links: a lamp of ONE down-facing triangle (legs 1 cm, 5e-5 m²: every link from it
+// is a polygon link, |F| ≤ 1.8e-6 toward any point of the floor) centred under the ceiling of a
+// closed black room whose floor alone reflects (ρ 0.5), so there is one bounce and the floor's
+// mean radiance is exactly ρ·Le·A_lamp·F(lamp → floor) / A_floor, F from the differential-area
+// formula (the lamp is 1/300 of its height wide: its size changes F by ~1e-5).
+TEST(FcrNearContact, TinySourcesKeepTheirLight) {
+  Scene scene;
+  const float rho = 0.5f, leg = 0.01f, h = kClosedRoomZ - 0.01f;
+  const uint32_t black = add_material(scene, "black", Rgb::Zero(), Rgb::Zero());
+  const uint32_t floor = add_material(scene, "floor", Rgb::Constant(rho), Rgb::Zero());
+  const uint32_t lamp = add_material(scene, "lamp", Rgb::Zero(), Rgb::Constant(1.0f));
+  add_closed_room(scene, black, 1);
+  set_object_material(scene, 0, floor);
+  {
+    // Clockwise seen from above: the triangle faces −z, down at the floor.
+    TriangleMesh& mesh = scene.mesh;
+    const float cx = 0.5f * kClosedRoomX, cy = 0.5f * kClosedRoomY;
+    const uint32_t base = uint32_t(mesh.positions.size()), object = uint32_t(scene.objects.size());
+    mesh.positions.insert(mesh.positions.end(), {Vec3f(cx, cy, h), Vec3f(cx, cy + leg, h), Vec3f(cx + leg, cy, h)});
+    SceneObject info;
+    info.name = "lamp";
+    info.source = "generated";
+    info.first_triangle = uint32_t(mesh.triangle_count());
+    info.triangle_count = 1;
+    mesh.indices.insert(mesh.indices.end(), {base, base + 1, base + 2});
+    mesh.material.push_back(lamp);
+    mesh.object.push_back(object);
+    mesh.source_face.push_back(0);
+    scene.objects.push_back(info);
+  }
+  ASSERT_LT(scene.mesh.normal(scene.mesh.triangle_count() - 1).z(), -0.99f);
+  const double area = 0.5 * leg * leg;
+  const double f = 4.0 * corner_rectangle_form_factor(0.5 * kClosedRoomX, 0.5 * kClosedRoomY, h);
+  const double expected = rho * 1.0 * area * f / (kClosedRoomX * kClosedRoomY);
+  RadiosityStats stats;
+  const std::vector<Rgb> mean = fcr_object_means(scene, 1e-3, &stats);
+  std::printf("floor %.6g, expected %.6g (F %.4f), %zu links\n", mean[0].mean(), expected, f, stats.links);
+  // 2%: the direct light of a point-like source through exact polygon form factors (3-point
+  // receiver means on sub-triangles far smaller than their distance to it) and V = 1 (nothing
+  // blocks the floor); measured −0.001% (496 links). With isZero() the floor was black (6 links).
+  EXPECT_NEAR(mean[0].mean() / expected, 1.0, 0.02);
+}
 }  // namespace
 }  // namespace facerad::test
