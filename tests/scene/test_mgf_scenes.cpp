@@ -614,16 +614,68 @@ TEST(MgfCompare, DISABLED_CorridorFcrMatchesThePathTracerPerSurface) {
 //   geel 419 px −2.7% (±0.11%, ±0.4%), groen 539 px −19.4% (±0.18%, ±2.0%) FAILS;
 //   black 767 px (pt 8e-5, ±11.5%; fcr 0) not judged.
 // fcr 1.0 s, path tracer 5.7 s wall, 3.9 CPU-s. Still DISABLED: groen (ρ 0.12) is fcr's error.
-TEST(MgfCompare, DISABLED_CubeFcrMatchesThePathTracerPerSurface) {
-  REQUIRE_SHARED_MGF();
+// Inside cube.mgf's room, looking at the lamp's corner (the automatic framing sees it from outside).
+Camera cube_inside_camera() {
   Camera inside;
   inside.eye = Vec3f(8.5f, 8.5f, 6.0f), inside.look_at = Vec3f(2.0f, 2.0f, 3.0f), inside.up = Vec3f(0, 0, 1);
   inside.fov_y_deg = 70.0f;
+  return inside;
+}
+
+TEST(MgfCompare, DISABLED_CubeFcrMatchesThePathTracerPerSurface) {
+  REQUIRE_SHARED_MGF();
+  const Camera inside = cube_inside_camera();
   double fcr_seconds = 0, path_seconds = 0;
   const auto surfaces = compare_fcr_with_path_tracer(shared_mgf() / "cube.mgf", 48, 48, kLampOptIn, 2048,
                                                      scratch_dir(), &fcr_seconds, &path_seconds, &inside);
   std::printf("cube: fcr %.2f s, path tracer %.2f s (wall, whole command)\n", fcr_seconds, path_seconds);
   expect_surfaces_within_5_percent("cube", surfaces, 30);
+}
+
+// The error bar the comparisons judge by, on an MGF scene through the command line: two path
+// tracer renders of the cube with seeds 1 and 2, cut into 4 × 4-pixel tiles (144; any pixel set
+// works, the formula does not need one surface). Per tile, z = (m1 − m2)/√(σ1² + σ2²) with
+// σ² = Σ variance.grey / 16² as expect_surfaces_within_5_percent computes it; 45 tiles see only
+// the black wall (rd 0: every sample exactly 0, no z). If the bar is right the 99 z have RMS 1:
+// for 99 unit normals 1 ± 0.07 (1σ), so [0.75, 1.25] is ±3.5σ, and a variance off by 2× (RMS 0.71
+// or 1.41) or pixels correlated with their neighbours (a larger spread) fail. Measured: RMS 1.036,
+// max |z| 3.2 (seeds 3, 4: 0.879; 5, 6: 0.982); 256 spp, 1.8 CPU-s in all.
+TEST(MgfCompare, ThePathTracersErrorBarMatchesASecondSeed) {
+  REQUIRE_SHARED_MGF();
+  const fs::path dir = scratch_dir();
+  const std::string common = "render '" + (shared_mgf() / "cube.mgf").string() +
+                             "' --quiet --width 48 --height 48 --method pathtrace --spp 256 --aov variance --camera " +
+                             camera_argument(cube_inside_camera());
+  std::vector<Image> image, variance;
+  for (int seed : {1, 2}) {
+    const fs::path exr = dir / ("pt" + std::to_string(seed) + ".exr");
+    const auto r = test::run_facerad(common + " --seed " + std::to_string(seed) + " -o '" + exr.string() + "'");
+    ASSERT_EQ(r.exit_code, 0) << r.output;
+    image.push_back(read_image(exr));
+    variance.push_back(read_image_channels(exr, {"variance.grey"}));
+  }
+  constexpr int kTile = 4;
+  double sum_z2 = 0, max_z = 0;
+  int tiles = 0;
+  for (int ty = 0; ty < 48 / kTile; ++ty)
+    for (int tx = 0; tx < 48 / kTile; ++tx) {
+      double mean[2] = {0, 0}, var[2] = {0, 0};
+      for (int k = 0; k < 2; ++k)
+        for (int y = ty * kTile; y < (ty + 1) * kTile; ++y)
+          for (int x = tx * kTile; x < (tx + 1) * kTile; ++x) {
+            mean[k] += image[k].rgb(x, y).mean() / (kTile * kTile);
+            var[k] += double(*variance[k].at(x, y)) / (kTile * kTile * kTile * kTile);
+          }
+      if (!(var[0] + var[1] > 0)) continue;  // noise-free (the lamp seen head-on): nothing to test
+      const double z = (mean[0] - mean[1]) / std::sqrt(var[0] + var[1]);
+      sum_z2 += z * z, max_z = std::max(max_z, std::abs(z));
+      ++tiles;
+    }
+  const double rms = std::sqrt(sum_z2 / std::max(tiles, 1));
+  std::printf("cube, seeds 1 and 2: %d noisy tiles, RMS z %.3f, max |z| %.2f\n", tiles, rms, max_z);
+  ASSERT_GE(tiles, 90) << "the view must be noisy for the check to mean anything";
+  EXPECT_GT(rms, 0.75);
+  EXPECT_LT(rms, 1.25);
 }
 
 // ---- emission, end to end ----------------------------------------------------------------
