@@ -141,10 +141,16 @@ PathTraceResult path_trace(const Scene& scene, const RayScene& rays, const Camer
   const int tile = std::max(1, options.tile_size);
   const CameraRays camera_rays(camera, spp);
   result.image = Image(width, height, 3);
-  if (options.standard_error) result.standard_error = Image(width, height, 3);
+  // Pixels a cancel leaves unrendered (black) have an unknown error, not none: +inf until done.
+  const float unknown = std::numeric_limits<float>::infinity();
+  if (options.standard_error) {
+    result.standard_error = Image(width, height, 3);
+    std::fill(result.standard_error.pixels.begin(), result.standard_error.pixels.end(), unknown);
+  }
   if (options.variance) {
     result.variance = Image(width, height, 4);
     result.variance.channel_names = {"R", "G", "B", "grey"};
+    std::fill(result.variance.pixels.begin(), result.variance.pixels.end(), unknown);
   }
   const bool track_variance = options.standard_error || options.variance;
 

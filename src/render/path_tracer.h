@@ -70,7 +70,8 @@ struct PathTraceStats {
 // (W·sr⁻¹·m⁻²)². It treats the N samples as independent draws over the pixel square; the first m²
 // are stratified (camera_rays.h), which can only lower the mean's true variance, by the part that
 // is the radiance's own variation across the pixel (none where the pixel sees one smooth surface):
-// an upper bound, exact for unstratified counts (N < 4) and smooth pixels. N = 1 gives +inf.
+// an upper bound, exact for unstratified counts (N < 4) and smooth pixels. N = 1 gives +inf, and
+// so do the pixels a cancel left unrendered.
 // Pixels draw from independent RNG streams, so the variance of a mean over n pixels is
 // Σ variance / n²: the standard error of a per-surface mean, without the surface's real variation
 // that the pixels' spread would count.

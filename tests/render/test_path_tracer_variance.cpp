@@ -4,7 +4,9 @@
 // checked against its definition: the spread of the same pixel's mean over independent seeds.
 #include <gtest/gtest.h>
 
+#include <atomic>
 #include <cmath>
+#include <limits>
 #include <cstdio>
 #include <vector>
 
@@ -50,6 +52,20 @@ TEST(PathTracerVariance, AnEmitterFillingTheViewAndTheEmptyBackgroundGiveExactly
         for (int c = 0; c < 4; ++c) ASSERT_EQ(r.variance.at(x, y)[c], 0.0f) << (away ? "away " : "lamp ") << c;
       }
   }
+}
+
+// A render cancelled before it starts leaves every pixel black: their error is unknown (+inf),
+// not 0, so that `render --partial --aov variance` never passes unrendered pixels off as exact.
+TEST(PathTracerVariance, PixelsACancelLeftUnrenderedHaveAnUnknownNotAZeroError) {
+  Scene scene = small_room_scene();
+  RayScene rays(scene.mesh);
+  std::atomic<bool> cancel{true};
+  PathTraceOptions options = variance_options(4, 1);
+  options.cancel = &cancel;
+  const PathTraceResult r = path_trace(scene, rays, *scene.camera, options);
+  ASSERT_EQ(r.stats.tiles_done, 0u);
+  for (float v : r.variance.pixels) ASSERT_EQ(v, std::numeric_limits<float>::infinity());
+  for (float v : r.standard_error.pixels) ASSERT_EQ(v, std::numeric_limits<float>::infinity());
 }
 
 struct SpreadCase {
