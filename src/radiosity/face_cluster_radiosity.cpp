@@ -13,6 +13,7 @@
 #include <span>
 #include <string>
 
+#include "radiosity/hinge_pencil.h"
 #include "radiosity/link_budget.h"
 #include "radiosity/refinement_oracle.h"
 #include "radiosity/vector_transfer.h"
@@ -93,6 +94,7 @@ class FcrSolver {
 
  private:
   void grow_state() {
+    if (options_.drop_hinge_pairs) hinge_pencils_.grow(h_);
     const size_t n = h_.element_count();
     const size_t old = gathered_.size();
     gathered_.resize(n, zero_channel_vectors());
@@ -238,6 +240,12 @@ class FcrSolver {
   Decision decide(const Candidate& c, float epsilon, size_t& rays_cast) const {
     Decision d;
     const uint32_t s = c.source, r = c.receiver;
+    // Faces on one hinge that cannot face each other across it exchange nothing, exactly, in this
+    // pair and in every pair of their descendants (hinge_pencil.h): drop it, self-links included.
+    if (options_.drop_hinge_pairs && hinge_pencils_.exchange_nothing(h_, s, r)) {
+      d.action = Action::kDrop;
+      return d;
+    }
     if (s == r) {
       // A planar element cannot see itself; a cluster splits into its children's pairs while
       // the light its faces exchange could exceed ε, and is kept as a dormant self-link below
@@ -360,6 +368,7 @@ class FcrSolver {
   float near_source_reach_ = float(options_.near_contact_source_reach);
   bool near_source_ = near_source_reach_ > 0.0f;
   ElementHierarchy h_;
+  HingePencils hinge_pencils_;  // per element, grown with h_ (options_.drop_hinge_pairs)
   std::vector<Link> links_;    // links that carry light (gathered)
   std::vector<Link> dormant_;  // accepted links that carry nothing at present (V = 0 or facing away)
   std::vector<Link> previous_;  // links_ + dormant_ of the last round, while refining

@@ -98,6 +98,11 @@ struct FcrOptions {
   // as they are (link_budget.h; reported in the round's stats and by a warning); 0: the default
   // refinement_link_cap(triangles).
   size_t max_links = 0;
+  // Drop, exactly, the pairs whose faces all lie on one hinge (a common edge) and cannot face
+  // each other across it (hinge_pencil.h: a reflective "book" of 10^6 pages then refines in one
+  // step instead of stopping at the link cap). false: the oracle alone (A/B, and the tests that
+  // need the cap hit on a book).
+  bool drop_hinge_pairs = true;
   // Per triangle its two-sided twin (TwoSidedSplit::twin, scene/two_sided.h) when the scene is a
   // two-sided split, else empty: the backs of closed two-sided shells get their own volume subtree
   // (ElementHierarchyOptions::two_sided_twin), so no link lights their inside through the outside.

@@ -274,6 +274,24 @@ std::string book_pages(int pages) {
   return body;
 }
 
+// The same edge with `pages` pages over [0, π] (page k at π(k + ½)/pages), the first half wound
+// "f 2 1 k" (front toward increasing angles) and the second "f 1 2 k" (toward decreasing ones):
+// the halves' fronts face each other.
+std::string half_open_book_pages(int pages) {
+  std::string body = "v 0 0 0\nv 0 1 0\n";
+  char line[96];
+  for (int k = 0; k < pages; ++k) {
+    const double angle = M_PI * (k + 0.5) / pages;
+    std::snprintf(line, sizeof line, "v %.9f 0.5 %.9f\n", std::cos(angle), std::sin(angle));
+    body += line;
+  }
+  for (int k = 0; k < pages; ++k) {
+    std::snprintf(line, sizeof line, k < pages / 2 ? "f 2 1 %d\n" : "f 1 2 %d\n", k + 3);
+    body += line;
+  }
+  return body;
+}
+
 TEST(HostileMeshes, AMillionFacesOnOneEdge) {
   // A "book": a million triangles share the edge (0,0,0)-(0,1,0), their third corners on a
   // circle around it. One non-manifold edge of valence 10^6; every other edge is a boundary.
@@ -315,10 +333,13 @@ TEST(HostileMeshes, AMillionFacesOnOneEdge) {
 // planar pairs that lie behind each other's plane (refinement_oracle.h), the oracle's bound
 // (whole-sphere spread: the pages' bounding spheres all overlap) split every pair of pages down
 // to the minimum element area: at 10^3 pages 83,087 elements, 5.6 GB and 220 s of refinement
-// (the 10^6-page book: > 608 s and 6.1 GB before it was killed). --max-memory 1G makes that old
-// behaviour fail fast (the link structure's check) instead of hanging the suite. Sanitized: 300
-// pages (the same paths; 10^3 takes ~1.7 CPU-s in Release).
-constexpr int kReflectiveBookPages = test::kSanitizedBuild ? 300 : 1000;
+// (the 10^6-page book: > 608 s and 6.1 GB before it was killed). With that drop alone the
+// coarse page clusters still split until the link cap stopped them from 10^4 pages on (10^5:
+// 1.3M links, 10.2 CPU-s, pixels up to Le·(1 + 5.4e-5)); the hinge test (radiosity/
+// hinge_pencil.h) drops the root's self-link at once: no link, no ray, exact Le (10^5 pages
+// 1.9 CPU-s in all). --max-memory 1G makes any return of the old behaviour fail fast (the link
+// structure's check) instead of hanging the suite. Sanitized: 10^4 pages (the same paths).
+constexpr int kReflectiveBookPages = test::kSanitizedBuild ? 10000 : 100000;
 
 TEST(HostileMeshes, AReflectiveBookStaysCheapAndWithinThePhysicalBound) {
   const fs::path dir = scratch_dir();
@@ -334,26 +355,22 @@ TEST(HostileMeshes, AReflectiveBookStaysCheapAndWithinThePhysicalBound) {
   std::ifstream in(stats_path);
   nlohmann::json stats = nlohmann::json::parse(in, nullptr, false);
   ASSERT_FALSE(stats.is_discarded()) << "no --stats JSON";
-  // The greedy cluster tree of n faces has n − 1 internal nodes: no triangle was subdivided
-  // (the old refinement made 83,087 elements of the 10^3 pages' 1,999).
+  // One element per page and per BVH node (2n − 1): no triangle was subdivided (the old
+  // refinement made 83,087 elements of the 10^3 pages' 1,999).
   EXPECT_LE(stats["elements"].get<double>(), 2.0 * kPages);
-  // The final solution has no link that carries light (none exists); the rounds' peak stays
-  // within a few links per pair of neighbouring page clusters (measured: 166,827 at 10^3 pages
-  // in round 1, where the coarse clusters' links still carry the vector model's error).
+  // No link in any round, no visibility ray, the cap never hit: the pairs are decided, not
+  // capped (was 1.3M links at the cap in round 0 at 10^5 pages).
   EXPECT_EQ(stats["links"].get<double>(), 0.0);
-  double peak_links = 0;
+  EXPECT_EQ(stats["rays"].get<double>(), 0.0);
   for (const auto& round : stats["rounds"]) {
-    peak_links = std::max(peak_links, round["links"].get<double>());
+    EXPECT_EQ(round["links"].get<double>(), 0.0) << round.dump();
     EXPECT_FALSE(round["link_cap_hit"].get<bool>()) << round.dump();
   }
-  EXPECT_LE(peak_links, 200.0 * kPages);
-  // Exact reflected power: 0 (above). What fcr reflects is the vector model's error on coarse
-  // links: at most ε = --error (2e-4, the default) times the emitted power per link that the
-  // oracle accepted, and none of those is left at the end.
-  EXPECT_LE(stats["reflected_power"].get<double>(), 2e-4 * stats["emitted_power"].get<double>());
+  // Exact reflected power: 0 (above).
+  EXPECT_EQ(stats["reflected_power"].get<double>(), 0.0);
   // Image: finite, ≥ 0, and no brighter than Le/(1 − ρ) — every face emits Le and reflects ρ of
   // an irradiance that is at most π·max L, so max L ≤ Le + ρ·max L — and here Le itself holds
-  // exactly (nothing is reflected), which the box filter cannot exceed.
+  // exactly (nothing is reflected), which the box filter cannot exceed (1e-6: float sums).
   Image image = read_image(out);
   double max_value = 0.0;
   for (int y = 0; y < image.height; ++y)
@@ -362,25 +379,27 @@ TEST(HostileMeshes, AReflectiveBookStaysCheapAndWithinThePhysicalBound) {
         const float v = image.rgb(x, y)[c];
         ASSERT_TRUE(std::isfinite(v) && v >= 0.0f);
         ASSERT_LE(v, kLe[c] / (1.0f - kRho) * (1.0f + 1e-6f));
-        EXPECT_LE(v, kLe[c] * (1.0f + 1e-4f)) << "pixel " << x << "," << y << " channel " << c;
+        EXPECT_LE(v, kLe[c] * (1.0f + 1e-6f)) << "pixel " << x << "," << y << " channel " << c;
         max_value = std::max(max_value, double(v));
       }
   EXPECT_GT(max_value, 0.0) << "the book's front sides face the camera somewhere";
 }
 
-// --max-links on the command line: the same reflective book at 2,000 pages (300 under the
-// sanitizers), whose coarse page clusters cannot get under ε by splitting (49a4f73: links grow
-// with (1/ε)², not with the pages), capped low enough to be hit. The cap must say so on stderr and
-// in --stats, keep every round at or under it, and leave an image within the physical bound
-// (every front shows Le exactly; the gather's capped coarse links are clamped one by one,
-// final_gather.cpp, so no pixel may exceed Le/(1 − ρ)).
+// --max-links on the command line. The reflective book above no longer reaches any cap (the hinge
+// test decides it), so this takes a half-open one: 2,000 pages over [0, π], the first half wound
+// the other way ("f 2 1 k"), so that the two halves' fronts face each other and light does pass
+// between them; its coarse clusters hold both windings, cannot get under ε by splitting
+// (49a4f73: links grow with (1/ε)², not with the pages), and a low cap is hit. The cap must say so
+// on stderr and in --stats, keep every round at or under it, and leave an image within the
+// physical bound (no pixel may exceed Le/(1 − ρ); the gather's capped coarse links are clamped one
+// by one, final_gather.cpp).
 TEST(HostileMeshes, MaxLinksCapsTheRefinementSaysSoAndStaysPhysical) {
   const fs::path dir = scratch_dir();
   constexpr int kPages = test::kSanitizedBuild ? 300 : 2000;
   constexpr int kCap = test::kSanitizedBuild ? 5000 : 50000;
   constexpr float kRho = 0.5f;
   write_file(dir / "page.mtl", "newmtl page\nKd 0.5 0.5 0.5\nKe 1 2 3\n");
-  write_file(dir / "book.obj", "mtllib page.mtl\nusemtl page\n" + book_pages(kPages));
+  write_file(dir / "book.obj", "mtllib page.mtl\nusemtl page\n" + half_open_book_pages(kPages));
   const fs::path out = dir / "book.exr", stats_path = dir / "stats.json";
   const CommandResult r = run_facerad("render " + quote(dir / "book.obj") + " -o " + quote(out) +
                                       " --width 16 --height 16 --spp 4 --max-links " + std::to_string(kCap) +

@@ -7,6 +7,9 @@
 // sphere overlaps every other's, so the oracle's bound is the whole-sphere one for every pair of
 // clusters (a 10^4-page book asked for ~10^8 links before the cap). Exact: no front sees another
 // front (tests/app/test_hostile_meshes.cpp derives it), so B = Eᵉ on every page.
+// The solver now drops such pairs exactly (FcrOptions::drop_hinge_pairs, radiosity/hinge_pencil.h,
+// test_hinge_pencil.cpp) and needs no link at all here; this test turns that off to reach the cap
+// on a scene whose exact answer is known.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -47,6 +50,7 @@ TEST(FcrLinkCap, AReflectiveBookStopsAtTheCapSaysSoAndStaysPhysical) {
   RayScene rays(scene.mesh);
   FcrOptions options;
   options.max_links = cap;
+  options.drop_hinge_pairs = false;  // the oracle alone (see the top)
   const FcrResult r = solve_face_cluster_radiosity_detailed(scene, tree, rays, options);
   const RadiosityStats& stats = r.solution.stats;
   bool hit = false;

@@ -15,6 +15,8 @@
 // (single samples 19.9 × Le; the CLI book of 10^4 pages at its default cap: 77 × Le). Tracing every
 // link (traced_share 0) gave 1 × Le: the excess was the fold and its control variates, not the
 // point law. With those links clamped one by one (final_gather.cpp, make_gather_context): 1.0006.
+// The solver now drops the book's pairs exactly (FcrOptions::drop_hinge_pairs, radiosity/
+// hinge_pencil.h) and needs no link there; this test turns that off to keep the capped links.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -61,6 +63,7 @@ TEST(GatherBounded, AReflectiveBookAtTheLinkCapStaysWithinThePhysicalBound) {
   RayScene rays(scene.mesh);
   FcrOptions options;
   options.max_links = cap;
+  options.drop_hinge_pairs = false;  // the capped oracle's links (see the top)
   const FcrResult r = solve_face_cluster_radiosity_detailed(scene, tree, rays, options);
   bool hit = false;
   for (const std::string& round : r.solution.stats.rounds_json)
