@@ -26,7 +26,7 @@ namespace facerad {
 namespace {
 
 constexpr std::array<float, 3> kLuminance = {0.2126f, 0.7152f, 0.0722f};
-constexpr int kMaxRaysPerLink = 64;
+constexpr int kMaxRaysPerLink = kMaxPointLinkPairs;
 // Near-contact occlusion (refinement_oracle.h): a blocker within FcrOptions::
 // near_contact_receiver_reach of the receiver's bounding radius of a receiver point counts as
 // touching the receiver, and such partly visible links are accepted only once their bound ×
@@ -165,11 +165,25 @@ class FcrSolver {
     return std::max(0.0f, 0.5f * (signed_part + absolute_part));
   }
 
-  int rays_for(uint32_t s, uint32_t r) const {
+  bool is_near(uint32_t s, uint32_t r) const {
     const float d = (h_.centroid[r] - h_.centroid[s]).norm();
-    const bool near = d < 3.0f * (h_.bounding_radius[s] + h_.bounding_radius[r]);
-    const int n = near ? options_.rays : std::max(1, options_.rays / 4);
+    return d < 3.0f * (h_.bounding_radius[s] + h_.bounding_radius[r]);
+  }
+
+  int rays_for(uint32_t s, uint32_t r) const {
+    const int n = is_near(s, r) ? options_.rays : std::max(1, options_.rays / 4);
     return std::clamp(n, 0, kMaxRaysPerLink);
+  }
+
+  // Whether the link s → r takes the near-field transfer from its visibility pairs
+  // (vector_transfer.h, PointLinkPairs): a vector point link from a face cluster to a face cluster
+  // or a (sub-)triangle, between near ends. Not at volume nodes: they bag whole objects (two rooms
+  // across a thin wall, a box and its inward twin), whose pairs measure how well faces couple
+  // that may carry none of the node's light (its points are drawn by area below the materialised
+  // children), where the point law's sign keeps a dark room exactly dark (Gather.NoLightLeaks…).
+  bool wants_pairs(uint32_t s, uint32_t r) const {
+    return options_.near_field_point_links && !isotropic_ && h_.kind[s] == ElementKind::kCluster &&
+           h_.kind[r] != ElementKind::kVolume && is_near(s, r);
   }
 
   void sample(uint32_t e, Pcg32& rng, std::span<SurfaceSample> out) const {
@@ -191,8 +205,9 @@ class FcrSolver {
   // near_blocked (optional): counts the blocked pairs whose blocker lies within
   // near_contact_receiver_reach × R_r of the receiver's point (visibility.h, blocked_near_end).
   // near_blocked_source (optional): the same at the source's end (near_contact_source_reach × R_s).
+  // pairs (optional): the pairs' kernel sums for the near-field point-link gain (make_link).
   float visibility(uint32_t s, uint32_t r, int count, size_t& rays_cast, int* near_blocked = nullptr,
-                   int* near_blocked_source = nullptr) const {
+                   int* near_blocked_source = nullptr, PointLinkPairs* pairs = nullptr) const {
     if (count <= 0) return 1.0f;
     std::array<SurfaceSample, kMaxRaysPerLink> a, b;
     Pcg32 rng(link_seed(s, r), 0);
@@ -201,11 +216,16 @@ class FcrSolver {
     sample_element_by_power(h_, estimate_, s, rng, std::span<SurfaceSample>(a.data(), count));
     sample(r, rng, std::span<SurfaceSample>(b.data(), count));
     int informative = 0, visible = 0;
+    const float sample_area = PointLinkPairs::regularization_area(h_.moments[s].area_m2, count);
     for (int i = 0; i < count; ++i) {
       const Vec3f d = b[i].position - a[i].position;
-      if (a[i].normal.dot(d) <= 0.0f || b[i].normal.dot(d) >= 0.0f) continue;
+      if (a[i].normal.dot(d) <= 0.0f || b[i].normal.dot(d) >= 0.0f) {
+        if (pairs) pairs->add(a[i].position, a[i].normal, b[i].position, b[i].normal, false, sample_area);
+        continue;
+      }
       ++informative;
       const bool open = segment_unoccluded(rays_, a[i], b[i]);
+      if (pairs) pairs->add(a[i].position, a[i].normal, b[i].position, b[i].normal, open, sample_area);
       visible += open ? 1 : 0;
       if (!open && near_blocked) {
         ++rays_cast;
@@ -231,8 +251,11 @@ class FcrSolver {
     // still accepted, as a dormant link: it is re-evaluated in later rounds at a smaller ε, where
     // its children may well carry light. Dropping it for good would bias the solution low (a
     // coarse link with few rays is often V = 0 by chance).
-    const float v = visibility(c.source, c.receiver, rays_for(c.source, c.receiver), rays_cast);
-    d.link = make_link(h_, c.source, c.receiver, v);
+    PointLinkPairs pairs;
+    const bool near_field = wants_pairs(c.source, c.receiver);
+    const float v = visibility(c.source, c.receiver, rays_for(c.source, c.receiver), rays_cast, nullptr, nullptr,
+                               near_field ? &pairs : nullptr);
+    d.link = make_link(h_, c.source, c.receiver, v, near_field ? &pairs : nullptr);
     d.action = Action::kAccept;
     return d;
   }
@@ -297,15 +320,17 @@ class FcrSolver {
         const bool prior = c.prior != kInvalidIndex;
         const float known = prior ? previous_[c.prior].visibility : -1.0f;
         float v = known;
+        PointLinkPairs pairs;
+        const bool near_field = !prior && wants_pairs(s, r);
         if (!prior || (known > 0.0f && known < 1.0f))
           v = visibility(s, r, rays_for(s, r), rays_cast, split_r ? &near_blocked : nullptr,
-                         split_s ? &near_blocked_source : nullptr);
+                         split_s ? &near_blocked_source : nullptr, near_field ? &pairs : nullptr);
         if (v > 0.0f && v < 1.0f && (near_blocked > 0 || near_blocked_source > 0)) {
           d.action = near_blocked >= near_blocked_source ? Action::kSplitNearReceiver : Action::kSplitNearSource;
           return d;
         }
         if (prior) return accept(c, rays_cast);
-        d.link = make_link(h_, s, r, v);
+        d.link = make_link(h_, s, r, v, near_field ? &pairs : nullptr);
         d.action = Action::kAccept;
         return d;
       }

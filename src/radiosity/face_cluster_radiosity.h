@@ -85,6 +85,13 @@ struct FcrOptions {
   // 79e801f + that change), with 1: statues −3.9..−7.7%, room −2.5..−2.8%, pedestals −12.8%,
   // 259k links; knot −6.2%.
   double cancellation_split_divisor = 1.0;
+  // Near point links from a face cluster to a face cluster or triangle (centroid distance
+  // < 3 × (R_s + R_r)) take their direction and gain from their visibility pairs' kernel instead
+  // of the centroid point law (vector_transfer.h, PointLinkPairs): the point law misjudges
+  // clusters whose distance is comparable to their size, and underestimates convex ones facing
+  // each other (a curved object's light from itself: knot in a furnace −6.1% → −2.6%; museum 10k
+  // statues −3.0..−7.8% → +0.7..−4.8% against the path tracer). false: the point law everywhere.
+  bool near_field_point_links = true;
   int multigrid_levels = 3;
   int max_rounds = 16;
   // A solve stops when the reflected power changes between sweeps by less than this fraction of

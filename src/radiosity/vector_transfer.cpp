@@ -63,7 +63,8 @@ int clip_polygon_to_halfspace(const Vec3d* in, int count, const Vec3d& n, const 
   return m;
 }
 
-Link make_link(const ElementHierarchy& h, uint32_t source, uint32_t receiver, float visibility) {
+Link make_link(const ElementHierarchy& h, uint32_t source, uint32_t receiver, float visibility,
+               const PointLinkPairs* pairs) {
   Link link;
   link.source = source;
   link.receiver = receiver;
@@ -119,6 +120,23 @@ Link make_link(const ElementHierarchy& h, uint32_t source, uint32_t receiver, fl
   if (receiver_planar && receiver_normal.dot(-dir) <= 0) return link;  // receiver faces away
   link.vector = dir;
   link.gain = visibility / (kPi * r2 + h.moments[source].area_m2);
+  if (pairs) {
+    // The near-field transfer (vector_transfer.h, PointLinkPairs); the point law where it is
+    // undefined.
+    Vec3f w;
+    float gain;
+    if (pairs->count > 0 && !(pairs->kernel > 0)) {
+      // No pair carries light: the sampled transfer is 0 (the link stays dormant and is looked at
+      // again next round). The point law with the V = 1 that visibility() reports when no pair is
+      // informative lit the inward twins of a closed box from a cupboard (FcrClosedBox).
+      link.gain = 0;
+    } else if (pairs->transfer(w, gain, h.moments[source].vector_area, h.moments[source].area_m2,
+                               h.moments[receiver].area_m2) &&
+               !(receiver_planar && receiver_normal.dot(-w) <= 0)) {
+      link.vector = w;
+      link.gain = gain;
+    }
+  }
   return link;
 }
 

@@ -1,14 +1,99 @@
 // Vector irradiance transfer along a link (see link.h for the two kinds and their formulas).
 #pragma once
+#include <algorithm>
+#include <array>
+#include <cmath>
+
 #include "radiosity/element_hierarchy.h"
 #include "radiosity/link.h"
 
 namespace facerad {
 
+// The near-field transfer of a point link, from the link's own visibility sample pairs (x_i on
+// the source, drawn by power; y_i on the receiver, by area; N of them). The point law puts the
+// whole source at its centroid: light leaves along the centroid direction d̂ with intensity
+// max(0, P⃗·d̂) + remainder and arrives along d̂ with gain V/(π r² + A_s). Where the clusters are
+// near (distance comparable to their radii) both halves are off, systematically: two convex
+// clusters facing each other (tube passes of a knot, a ring's inner faces) are much closer at
+// their faces than at their centroids, which lie behind the faces, so 1/r² comes out low, and the
+// faces that do see each other do so along directions far from d̂, to which the centroid cosines
+// are blind (two unit spheres' clusters 0.2 apart: point law 0.53 × the exact form factor; two
+// parallel unit squares one apart: 1.21 ×; test_near_field_point_link.cpp). Over the pairs, with
+// the kernel K_i = cosθ_x,i⁺ cosθ_y,i⁺ V_i / (π |x_i−y_i|² + A_s/N²), the link instead takes
+//   • direction ω̄ = Σ K_i ω_i / |Σ K_i ω_i| (ω_i = unit x_i → y_i): the way its light travels;
+//   • the form factor F̂ = A_r · (1/N) Σ K_i (the Monte Carlo estimate of (1/A_s) ∫∫ cos cos V/πd²),
+//     at most min(1, A_r/A_s) (F_rs ≤ 1 by reciprocity);
+//   • gain = F̂ A_s / (T_s(ω̄) · R̂_r(ω̄)), so that the solver's own transfer, gain × the source
+//     term × the receiver's projected area, delivers B̄_s A_s F̂ to the receiver's faces. T_s(ω̄) =
+//     max(0, N_s·ω̄) + (A_s − |N_s|)/4 is exactly what cluster_intensity_pi gives per unit radiosity
+//     of a uniform source; R̂_r(ω̄) = A_r (1/N) Σ_j max(0, −n_y,j·ω̄) is the receiver faces'
+//     projected area toward ω̄, estimated at the same points as F̂ (their ratio cancels much of
+//     the noise of which receiver faces were drawn).
+// (Two earlier forms failed: a gain ratio along d̂ blew up where the faces that see each other
+// are edge-on to d̂, gains up to 4400 × the point law's; the source term taken from the sampled
+// cosines instead of T_s left the museum 30k's solve in a 1000-sweep limit cycle.)
+// The regularising A_s/N² is the on-axis disc form factor of a disc of A_s/N², which bounds a
+// pair's kernel by N²/A_s where faces touch (adjacent clusters, a box on the floor) and biases the
+// kernel by at most A_s/(π N² d²) elsewhere. A_s/N (the area one sample stands for) was measured
+// too coarse: the spheres 0.2 apart came out −38% (A_s/N²: −18% ± 9%; means of 400 links of 16
+// pairs), the squares −1.9% (−0.4%), the knot in a furnace −2.6% (−2.1%).
+constexpr int kMaxPointLinkPairs = 64;
+struct PointLinkPairs {
+  std::array<Vec3f, kMaxPointLinkPairs> source_normal, receiver_normal;
+  Vec3d kernel_direction = Vec3d::Zero();  // Σ_i K_i ω_i
+  double kernel = 0;                        // Σ_i K_i
+  int count = 0;                            // N pairs (at most kMaxPointLinkPairs)
+  // The kernel's regularising area for a source of area A_s sampled by N pairs (see above).
+  static float regularization_area(float source_area, int pairs) {
+    const float n = float(std::max(1, pairs));
+    return source_area / (n * n);
+  }
+  // Adds pair (x, n_x) → (y, n_y); `visible` is its ray's answer (ignored when the faces do not
+  // face each other), sample_area regularization_area(A_s, N).
+  void add(const Vec3f& x, const Vec3f& nx, const Vec3f& y, const Vec3f& ny, bool visible, float sample_area) {
+    if (count >= kMaxPointLinkPairs) return;
+    source_normal[count] = nx;
+    receiver_normal[count] = ny;
+    ++count;
+    if (!visible) return;
+    const Vec3f d = y - x;
+    const float d2 = d.squaredNorm();
+    if (!(d2 > 0)) return;
+    const Vec3f omega = d / std::sqrt(d2);
+    const float cx = nx.dot(omega), cy = -ny.dot(omega);
+    if (!(cx > 0 && cy > 0)) return;
+    const double k = double(cx) * double(cy) / (double(kPi) * double(d2) + double(sample_area));
+    kernel += k;
+    kernel_direction += k * omega.cast<double>();
+  }
+  // The direction ω̄ and gain above, from the source's vector area N_s and the areas A_s, A_r;
+  // false when they are undefined (no visible pair, or no sampled receiver face faces along ω̄):
+  // the caller keeps the point law.
+  bool transfer(Vec3f& direction, float& gain, const Vec3f& vector_area, float source_area, float receiver_area) const {
+    const double length = kernel_direction.norm();
+    if (!(kernel > 0) || !(length > 0) || count == 0 || !(source_area > 0)) return false;
+    const Vec3f w = (kernel_direction / length).cast<float>();
+    double receiver_cosine = 0;
+    for (int i = 0; i < count; ++i) receiver_cosine += std::max(0.0f, -receiver_normal[i].dot(w));
+    const double source_term =
+        std::max(0.0f, vector_area.dot(w)) + 0.25 * std::max(0.0f, source_area - vector_area.norm());
+    const double geometry = source_term * receiver_cosine / double(count);
+    if (!(geometry > 0)) return false;
+    // F̂_sr = A_r · mean K, at most 1 and at most A_r/A_s (F_rs ≤ 1 by reciprocity).
+    const double form_factor = std::min({double(receiver_area) * kernel / double(count), 1.0,
+                                         double(receiver_area) / double(source_area)});
+    direction = w;
+    gain = float(form_factor * double(source_area) / (double(receiver_area) * geometry));
+    return true;
+  }
+};
+
 // Precomputes the transfer of an accepted link s → r with visibility V. A link that can carry
 // nothing (receiver wholly behind a planar source, or a planar receiver facing away from a
-// cluster source) gets a zero vector; callers may drop it.
-Link make_link(const ElementHierarchy& h, uint32_t source, uint32_t receiver, float visibility);
+// cluster source) gets a zero vector; callers may drop it. `pairs` (optional, point links only):
+// the link's visibility pairs, for the near-field gain above.
+Link make_link(const ElementHierarchy& h, uint32_t source, uint32_t receiver, float visibility,
+               const PointLinkPairs* pairs = nullptr);
 
 // True when the link can carry no light at all.
 // Exactly zero, not Eigen's isZero(): that compares every component with an ABSOLUTE 1e-5 (float's

@@ -37,20 +37,22 @@ TEST(FcrCurvedReceiver, KnotInFurnaceRoomIsNotDark) {
     std::printf("  %-8s mean B/B* - 1 = %+.3f%%\n", scene.objects[o].name.c_str(), 100.0 * deviation);
     if (o + 1 < scene.objects.size()) {
       // Walls: 2%, twice the empty furnace cube's 1% (test_fcr_physics.cpp), since the knot's own
-      // light reaches them through the knot's approximations too. Measured −0.9% to −1.1%.
+      // light reaches them through the knot's approximations too. Measured −0.2% to +0.2% with
+      // the point law, +0.1% to +0.4% with the near-field links (below).
       EXPECT_NEAR(deviation, 0.0, 0.02) << scene.objects[o].name;
     } else {
-      // Knot: 10%. Measured −8.4% with cancellation_split_divisor 64 (−43% with 1, the old
+      // Knot: 5%. Measured −8.4% with cancellation_split_divisor 64 (−43% with 1, the old
       // rule); −5.7% at 6a713cf; −6.2% since the push keeps the links that face every face apart
-      // and the remainder takes each cluster's own normals (the sphere-shaped |x|/4 it replaced
-      // over-gave a thin tube's clusters, which hid part of the rest). What remains is the knot's
-      // light from itself (link by link against polygon form factors, this scene): its point links
-      // between its own curved clusters deliver 1.02 W of the 1.44 W they stand for, and dormant
-      // self-links (self_link_power_bound) 0 of 0.11 W; the source side is not short (max(0, P⃗·d̂)
-      // + (S − |P⃗|)/4 is 5% above Σ B A max(0, n·d̂) toward the centroid direction), the room's
-      // light arrives within 0.4%. 10% leaves room for those and the visibility rays' noise, and
-      // still fails the old regression by a factor of 4.
-      EXPECT_NEAR(deviation, 0.0, 0.10) << "statue";
+      // and the remainder takes each cluster's own normals. What remained was the knot's light
+      // from itself: its point links between its own curved clusters delivered 1.02 W of the
+      // 1.44 W they stand for (link by link against polygon form factors), and dormant self-links
+      // (self_link_power_bound) 0 of 0.11 W. Near cluster → cluster links now take their transfer
+      // from their visibility pairs (vector_transfer.h, PointLinkPairs): −6.1% → −2.1%, the walls
+      // −0.2..+0.2% → +0.1..+0.4%. The rest is the dormant self-links and the pairs' noise (the
+      // figure moved between −2.1% and −2.7% with the kernel's regularisation and with other
+      // engineers' refinement changes in the tree). 5% is twice that and fails the point law's
+      // −6.1%.
+      EXPECT_NEAR(deviation, 0.0, 0.05) << "statue";
     }
   }
 }
@@ -85,13 +87,15 @@ TEST(FcrCurvedReceiver, RingInFurnaceRoomGetsCloserToExactWhenRefined) {
     deviation[run] = power / area / 2.0 - 1.0;
     std::printf("penalty %g: %zu links, ring mean B/B* - 1 = %+.3f%%, worst face %.3f%%\n", penalties[run],
                 r.solution.stats.links, 100.0 * deviation[run], 100.0 * worst);
-    // Mean 7%: measured −4.9% (penalty 8) and −4.6% (64) (before the fix −5.1% and −6.2%). What
-    // remains is the ring's light from itself: its point links between its own curved clusters
-    // deliver about 0.6-0.7 of the exchange they stand for (measured link by link against
-    // polygon form factors; the source side max(0, P⃗·d̂) + (S − |P⃗|)/4 is not short, it is 5-12%
-    // above Σ B A max(0, n·d̂) toward the centroid direction), and its dormant self-links. Worst
-    // face 20%: measured 13% and 15%, in the ripples' valleys, which see the ring itself most.
-    EXPECT_NEAR(deviation[run], 0.0, 0.07) << "penalty " << penalties[run];
+    // Mean 5.5%: measured −4.9% (penalty 8) and −4.6% (64) with the point law (before the push
+    // fix −5.1% and −6.2%; −4.4% and −3.8% before this change); −3.8% and −3.1% since near
+    // cluster → cluster links take their transfer from their visibility pairs (vector_transfer.h).
+    // What remains is the ring's light from itself through its dormant self-links and the coarser
+    // links into its inner faces; 5.5% keeps 1.4 points over the worst figure seen for the
+    // visibility and pair noise (−4.1% and −3.3% with other engineers' refinement changes in the
+    // tree, up to 0.5 points apart with the kernel's regularisation). Worst face 20%: measured
+    // 11-17%, in the ripples' valleys, which see the ring itself most.
+    EXPECT_NEAR(deviation[run], 0.0, 0.055) << "penalty " << penalties[run];
     EXPECT_LE(worst, 0.20) << "penalty " << penalties[run];
   }
   // More refinement may not move the ring away from exact (0.5 points of slack for the
