@@ -79,7 +79,9 @@ struct RenderSettings {
   // fcr: links per refinement round before it stops splitting (0: the default cap). Signed, so that
   // CLI11 rejects a negative count instead of wrapping it to a huge unsigned one.
   int64_t max_links = 0;
-  bool imprint_lamps = false;  // fcr: imprint lamp outlines onto the ceiling just above (scene/imprint.h)
+  // fcr: imprint lamp outlines onto the ceiling just above (scene/imprint.h); on by default with the
+  // near-contact defaults it completes (FcrOptions::near_contact_source_reach has the figures).
+  bool imprint_lamps = true;
   std::string stats_path;
 };
 
@@ -594,9 +596,9 @@ void setup_render(CLI::App& sub) {
                  "with a warning (0: max(4M, 4 x triangles))")
       ->check(CLI::Range(int64_t(0), int64_t(1000000000000)))
       ->capture_default_str();
-  sub.add_flag("--imprint-lamps", settings->imprint_lamps,
-               "FCR: split ceilings along the outlines of lamps hung just under them (gap < 0.1 x the lamp's size); "
-               "with the near-contact options it keeps the corridor's lamp light in its gap");
+  sub.add_flag("--imprint-lamps,!--no-imprint-lamps", settings->imprint_lamps,
+               "FCR: split ceilings along the outlines of lamps hung just under them (gap < 0.1 x the lamp's size), so "
+               "that the light a lamp sends up stays in its gap (default on; --no-imprint-lamps: off)");
   sub.add_option("--stats", settings->stats_path, "FCR: write phase timings and per-round statistics to this JSON file");
   sub.add_option("--display", settings->display, "fcr display: gather (default), smooth or flat")
       ->check(CLI::IsMember({"gather", "smooth", "flat"}));

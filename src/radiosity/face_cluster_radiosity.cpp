@@ -32,6 +32,8 @@ constexpr int kMaxRaysPerLink = kMaxPointLinkPairs;
 // touching the receiver, and such partly visible links are accepted only once their bound ×
 // kNearOcclusionPenalty is below ε.
 constexpr float kNearOcclusionPenalty = 8.0f;
+// The near-contact probe's visibility sample stream, independent of the link's own (stream 0).
+constexpr uint64_t kNearProbeStream = 1;
 
 struct Candidate {
   uint32_t source, receiver;
@@ -207,10 +209,10 @@ class FcrSolver {
   // near_blocked_source (optional): the same at the source's end (near_contact_source_reach × R_s).
   // pairs (optional): the pairs' kernel sums for the near-field point-link gain (make_link).
   float visibility(uint32_t s, uint32_t r, int count, size_t& rays_cast, int* near_blocked = nullptr,
-                   int* near_blocked_source = nullptr, PointLinkPairs* pairs = nullptr) const {
+                   int* near_blocked_source = nullptr, PointLinkPairs* pairs = nullptr, uint64_t stream = 0) const {
     if (count <= 0) return 1.0f;
     std::array<SurfaceSample, kMaxRaysPerLink> a, b;
-    Pcg32 rng(link_seed(s, r), 0);
+    Pcg32 rng(link_seed(s, r), stream);
     // The source's points by power where its children know it (visibility.h,
     // sample_element_by_power: near-contact sources are bright where they are hidden).
     sample_element_by_power(h_, estimate_, s, rng, std::span<SurfaceSample>(a.data(), count));
@@ -302,6 +304,16 @@ class FcrSolver {
       // pair of furniture objects down to their flat parts: the classroom's 631 objects gave
       // 11.8M links, 239 s of refinement and 9.1 GB at --error 1e-2 (25k links, 2 s after).
     }
+    // A folded SOURCE (FcrOptions::folded_source_penalty) radiates most of its power through the
+    // isotropic remainder, which is right for a closed shell but not for the two sheets of a
+    // two-sided lamp bagged in one node (P⃗ = 0: it sends half its light sideways, where the real
+    // sheets send none). That error has one sign for every link out of such a source, so it adds
+    // up instead of averaging out: split the source while its bound × the penalty exceeds ε.
+    if (bound <= epsilon && bound * float(options_.folded_source_penalty) > epsilon && source_is_folded(s) &&
+        h_.can_split(s)) {
+      d.action = Action::kSplitSource;
+      return d;
+    }
     // A link into a curved receiver that other links light from other sides: its part of the
     // vector sum may cancel (cancellation_loss); split the receiver while that loss exceeds
     // ε / cancellation_split_divisor (face_cluster_radiosity.h).
@@ -320,19 +332,18 @@ class FcrSolver {
         const bool prior = c.prior != kInvalidIndex;
         const float known = prior ? previous_[c.prior].visibility : -1.0f;
         float v = known;
-        PointLinkPairs pairs;
-        const bool near_field = !prior && wants_pairs(s, r);
         if (!prior || (known > 0.0f && known < 1.0f))
           v = visibility(s, r, rays_for(s, r), rays_cast, split_r ? &near_blocked : nullptr,
-                         split_s ? &near_blocked_source : nullptr, near_field ? &pairs : nullptr);
+                         split_s ? &near_blocked_source : nullptr, nullptr, kNearProbeStream);
         if (v > 0.0f && v < 1.0f && (near_blocked > 0 || near_blocked_source > 0)) {
           d.action = near_blocked >= near_blocked_source ? Action::kSplitNearReceiver : Action::kSplitNearSource;
           return d;
         }
-        if (prior) return accept(c, rays_cast);
-        d.link = make_link(h_, s, r, v, near_field ? &pairs : nullptr);
-        d.action = Action::kAccept;
-        return d;
+        // The link takes its V from accept()'s own sample, not from this probe: the probe decided
+        // to stop here BECAUSE its few rays came out all blocked (or all open), so its V is biased
+        // toward 0 where the true V is small. test_fcr_near_contact's lamp room at source reach 1 and
+        // min area 1e-7: floor −18.3%, walls −13.1% with the probe's V; +2.9%, +0.7% with accept()'s.
+        return accept(c, rays_cast);
       }
       return accept(c, rays_cast);
     }
@@ -343,6 +354,15 @@ class FcrSolver {
     // light. Occluded pairs are split until their bound is below ε and dropped only then.
     d.action = choice == SplitChoice::kSource ? Action::kSplitSource : Action::kSplitReceiver;
     return d;
+  }
+
+  // More than half of s's power (luminance) in its isotropic remainder (S − |P⃗|)/4 × 4: a folded
+  // source (FcrOptions::folded_source_penalty). Known from the first solve on; planar: never.
+  bool source_is_folded(uint32_t s) const {
+    if (is_planar(h_.kind[s])) return false;
+    float scalar = 0, remainder = 0;
+    for (int c = 0; c < 3; ++c) scalar += kLuminance[c] * scalar_power_[s][c], remainder += kLuminance[c] * remainder_[s][c];
+    return scalar > 0 && 4.0f * remainder > 0.5f * scalar;
   }
 
   struct RoundRecord {

@@ -44,9 +44,11 @@ struct FcrOptions {
   // Near-contact occlusion (refinement_oracle.h): elements split by that rule only, along the
   // outline of a blocker that touches them, go down to this fraction instead (the rule's bound
   // gate, bound × 8 > ε, stopped them first in every scene measured: 1e-7 and 1e-8 split alike).
-  // Default: no finer than the other splits, because any finer split of the classroom's lamp
-  // housings darkens it (wit −4.1% → −7.8% at 1e-7; test_mgf_scenes.cpp, MgfCompare).
-  double near_contact_min_element_area_fraction = 1e-5;
+  // Default 1e-7: down to about the gap of a lamp hung 2 cm under a ceiling. (It darkened the
+  // classroom's lamp housings, wit −4.1% → −7.8%, until is_null_link stopped dropping the tiny
+  // pieces' links: vector_transfer.h.) With the source reach and the folded-source penalty below
+  // and render's lamp imprint, see near_contact_source_reach for what the defaults give.
+  double near_contact_min_element_area_fraction = 1e-7;
   // A blocked visibility pair counts as near contact when its blocker lies within this many
   // bounding radii of the receiver's point. 0.1 fires only while the receiver is 10× wider than the
   // gap (corridor, lamps 2 cm under the ceiling: never below 20 cm elements); 1 cuts the receiver
@@ -54,17 +56,31 @@ struct FcrOptions {
   double near_contact_receiver_reach = 0.1;
   // The same test at the source's end (0: off): a partly visible link whose blocker lies within
   // this many of the SOURCE's bounding radii splits the source (a ceiling patch above a lamp is
-  // bright exactly where the lamp hides it, for every receiver alike). Off by default: with
-  // receiver reach 1 and min area 1e-7 it takes the MGF cube's walls within 2% and the corridor's
-  // walls from +18% to +4% (floor +9% -> -11%), but the classroom's wit to -18%,
-  // lichtgrijsgroenbruin to -23% (its lamp housings; test_mgf_scenes.cpp).
-  double near_contact_source_reach = 0.0;
+  // bright exactly where the lamp hides it, for every receiver alike). Default 1, with min area
+  // 1e-7, the folded-source penalty 8 and facerad render's --imprint-lamps (all on by default):
+  // the MGF scenes at render's defaults (--error 2e-4), MgfCompare pixel means of its judged
+  // surfaces against 4096-spp references, before -> after (CPU-s of the fcr command):
+  //   corridor vloer / achterwit          +8.5 / +19.1%        -> +2.8 / −2.2%        (1.6 -> 3.3)
+  //   cube geel                           +5.1%                -> −1.4%               (0.75 -> 0.85)
+  //   office wall / ceiling / rug         +4.0 / +7.0 / +4.2%  -> −0.8 / +4.2 / −1.4% (3.2 -> 4.6)
+  //   classroom wit / lgg-bruin / tafel   +1.8 / +4.4 / +5.6%  -> −3.9 / −4.2 / −3.9% (6.7 -> 20.1)
+  // (not judged there: corridor rood +8.7 -> −9.1%, cube groen +3.7 -> −4.5%). Receiver reach 1
+  // as well darkens the classroom (wit −8.9%: its lamp housings, not understood).
+  double near_contact_source_reach = 1.0;
   // The oracle's bound is multiplied by this for links where the vector model is not exact
   // (refinement_oracle.h): an exact link's error is a small fraction of the power it carries,
   // an inexact one can lose all of it. Measured on the Cornell box at error 2.5e-4 (mean
   // |relative error| of the surface means against the path tracer): 4.7% with 1, 2.4% with 4,
   // 1.6% with 30 (at 8× the solve time).
   double inexact_link_penalty = 8.0;
+  // A link out of a folded source (more than half its power in the isotropic remainder: a closed
+  // shell, or the two sheets of a two-sided lamp in one node) is accepted only once its bound × this
+  // is below ε; until then the SOURCE is split (face_cluster_radiosity.cpp, decide). A two-sided
+  // lamp's pair of sheets has P⃗ = 0 and radiates S/(4π) in every direction, where the sheets send
+  // B·A|cos θ|/π: about half the light straight down, the rest sideways. MGF corridor with its walls
+  // black (the floor's direct light alone, against the path tracer): 1 (off) −22.9% (11.6k links),
+  // 8 −1.8% (7.1k links). ≤ 1: off.
+  double folded_source_penalty = 8.0;
   // The receiver-cancellation split compares a curved receiver's cancelled reflected power with
   // ε / this (face_cluster_radiosity.cpp, decide). Irradiance from opposite sides cancels in Ẽ
   // before any face clamps max(0, n·Ẽ); since the solver adds the cancelled part back as an

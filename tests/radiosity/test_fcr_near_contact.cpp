@@ -75,7 +75,9 @@ TEST(FcrNearContact, RoomMatchesThePathTracerAndTheLambertBound) {
   const RoomVsPathTracer r = near_contact_room_vs_path_tracer(scene, rays, fcr, 1000000, "fcr");
   // Tolerances: 3 standard errors of the reference (the test cannot fail by the reference's
   // noise) plus 5% for fcr (measured +0.7% floor, +4.9% walls; at ε = 1e-4 +1%, −3%, so it
-  // converges); area-uniform points give 7.0× and 4.7× at these settings.
+  // converges); area-uniform points give 7.0× and 4.7× at these settings. With the near-contact
+  // source reach 1 and min area 1e-7 (the defaults since): +2.9% / +0.7%; −18.3% / −13.1% while a
+  // near-contact link kept its probe's visibility (face_cluster_radiosity.cpp, decide).
   EXPECT_NEAR(r.floor / r.floor_pt, 1.0, 0.05 + 3 * r.floor_se / r.floor_pt);
   EXPECT_NEAR(r.walls / r.walls_pt, 1.0, 0.05 + 3 * r.walls_se / r.walls_pt);
 }
