@@ -9,6 +9,12 @@ namespace facerad {
 
 namespace {
 
+// Flatness |N|/A below 1/2 (refinement_oracle.h: a folded cluster).
+bool folded(const ElementHierarchy& h, uint32_t e) {
+  const float a = h.moments[e].area_m2;
+  return a > 0.0f && h.moments[e].vector_area.norm() < 0.5f * a;
+}
+
 float cone_half_angle(const NormalCone& c) { return std::acos(std::clamp(c.cos_half_angle, -1.0f, 1.0f)); }
 
 // The directions from points of s to points of r lie within asin((R_s + R_r)/d) of the centroid
@@ -111,6 +117,20 @@ float self_link_power_bound(const ElementHierarchy& h, uint32_t e, float radiosi
 }
 
 SplitChoice choose_split(const ElementHierarchy& h, uint32_t source, uint32_t receiver) {
+  // A folded volume node (|N| < A/2) whose children are each flat: the two twin sheets of a
+  // two-sided lamp (scene/two_sided.h) side by side in the BVH. Its P⃗ cancels, so a link from it
+  // radiates only the isotropic remainder (S − |P⃗|)/4 (vector_transfer.h): S/(4π) in every
+  // direction, where the lamp sends (S/2)/π · cosθ down, half of it straight below. That relative
+  // error is the same for every receiver, so splitting the receivers only shrinks each link under
+  // ε while each keeps it (the hospital's office, test_mgf_scenes.cpp: its floor −21%). One split
+  // of the source removes the fold: split it first. (Only once its children exist: the test reads
+  // their moments. A closed shell's fold lies inside each child, so its clusters keep the rule below.)
+  if (h.kind[source] == ElementKind::kVolume && h.has_children(source) && h.can_split(source) &&
+      folded(h, source)) {
+    bool children_flat = true;
+    for (uint32_t k = 0; k < h.child_count[source]; ++k) children_flat = children_flat && !folded(h, h.first_child[source] + k);
+    if (children_flat) return SplitChoice::kSource;
+  }
   const bool source_larger = h.bounding_radius[source] > h.bounding_radius[receiver];
   const SplitChoice first = source_larger ? SplitChoice::kSource : SplitChoice::kReceiver;
   const SplitChoice second = source_larger ? SplitChoice::kReceiver : SplitChoice::kSource;

@@ -111,7 +111,8 @@ float self_link_power_bound(const ElementHierarchy& h, uint32_t e, float radiosi
 enum class SplitChoice : uint8_t { kNone, kSource, kReceiver };
 
 // The end that looks larger from the other (larger bounding radius; the receiver on ties),
-// the other end when that one cannot be split, kNone when neither can.
+// the other end when that one cannot be split, kNone when neither can; but first the source when
+// it is a folded volume node of flat children (twin sheets of a two-sided lamp: see the .cpp).
 SplitChoice choose_split(const ElementHierarchy& h, uint32_t source, uint32_t receiver);
 
 }  // namespace facerad

@@ -479,7 +479,34 @@ TEST(MgfCompare, DISABLED_ClassroomFcrMatchesThePathTracerPerSurface) {
 // without), vloer −14.3% (−21.1%), plafond −2.4% (−1.3%), creme_paint −23.4% (−22.8%); with
 // kNearContactOptIn and the imprint muur −4.0%, vloer −24.6%, plafond +1.0%, creme_paint −22.7%
 // (the opt-in alone −3.9%, −22.5%, +0.1%, −21.2%); none judged. The lamps' gap is not what this
-// office gets wrong. Left DISABLED.
+// office gets wrong.
+// Diagnosed (issue 8; engineer office, at e1d42b2, load 5-10): the room's lamp (squarelight.mgf,
+// two-sided: a down sheet and its twin up sheet, scene/two_sided.h) had both sheets in ONE volume
+// node of the BVH, flatness 0, so its P⃗ cancels and every link from it radiated only the
+// isotropic remainder (S − |P⃗|)/4 (vector_transfer.h): S/(4π) in every direction instead of the
+// down sheet's (S/2)/π · cosθ, half straight below. choose_split split the floor (the larger end)
+// until each link passed ε, each keeping that error: 538 links left that node, and over the dress
+// room's floor (x 3..5.9, y 7.1..10; 1600 points) the lamp-containing sources gave a mean
+// irradiance of 0.086 where the same lamp, its sheets in separate nodes (every other emitter
+// removed, ε scaled to the same 0.227 W), gave 0.142. Points on that floor, fcr flat against the
+// path tracer (1500 points, 64 spp each, ±3.4%): total −21.1%, lamp-lit part −26.2%, shadowed
+// part +13.2%. choose_split (refinement_oracle.cpp) now splits a folded volume node of flat
+// children first: total +2.0%, lit −5.3%, shadowed +50.5% (that is the ε error left: a partly
+// visible link spreads its light over its receiver, and the camera sees the lit part). Before
+// the fix a smaller ε hid it: at e1d42b2 the image's vloer (flat, 1024-spp reference) was −19.2%
+// at ε 1e-3, −1.3% at 3e-4, +0.1% at 1e-4 (fcr 24 s wall). This test's view against a 16384-spp
+// reference (seed 7; the 1024-spp one differs from it by 2-5% on vloer, plafond and creme_paint,
+// from the waiting room's tiny ed 200000 lamps), gather at --error 1e-3, before -> after: muur −6.8 -> −6.0%, vloer
+// −19.7 -> −5.3%, plafond +2.2 -> +5.0%, creme_paint (the desk) −26.8 -> −18.9%, brown_formica
+// −39.4 -> −4.7%, chair backs (stoelleuningkleur, ρ ≈ 0.1) −35.1 -> −30.5%; after, at 3e-4:
+// −2.3%, −0.3%, +12.2%, −4.7%, −4.1%, −19.4%. What is left: the desk and the chair backs, small
+// dark furniture that ε (absolute: this room's lamp is 5.6% of the building's 227 W, so ε 1e-3
+// of the total is 1.8% of the room's light) leaves dark, the README's small-object loss; and
+// the ceiling, +5..12%, partly the 1 mm lamp gap (every lamp one-sided, ε 1e-4, at e1d42b2:
+// +6.7% instead of +11.2%, against 1024-spp references).
+// Measured but no help: every partly visible link splitting its receiver (--near-contact-reach
+// 10): vloer −36.7%, creme_paint −32.4% (flat; the desk's lit sides −73% against the points).
+// Left DISABLED: those surfaces would fail the 5% once judged.
 TEST(MgfCompare, DISABLED_HospitalFcrMatchesThePathTracerPerSurface) {  // as the classroom
   REQUIRE_SHARED_MGF();
   // hosp.mgf (the README's scene) with grey stand-ins for the ../Materials libraries it includes
