@@ -89,6 +89,7 @@ class FcrSolver {
     ho.min_element_area_m2 = float(options.min_element_area_fraction * scene.mesh.total_area());
     ho.near_contact_min_element_area_m2 = float(options.near_contact_min_element_area_fraction * scene.mesh.total_area());
     h_ = build_element_hierarchy(scene, tree, ho);
+    bound_ = kBoundSlack * irradiance_bound(h_);
     grow_state();
   }
 
@@ -448,6 +449,16 @@ class FcrSolver {
   std::vector<Rgb> ambient_, ambient_total_;
   std::vector<float> estimate_;
   size_t rays_total_ = 0;
+  // What the sweeps, the final push and every display clamp a face's irradiance to (W/m²): twice
+  // irradiance_bound(h_). Not the bound itself: in a furnace the exact irradiance IS the bound, and
+  // the estimates of single elements scatter around it while their push–pull means stay exact (the
+  // furnace cube: leaves within 0.4%, yet 1 of its 14k elements above 1.5 × the bound; clamping at
+  // 1× cut the sub-triangles above it and none below, and the triangles' means fell 1.2% short).
+  // So the clamp never touches a sound solution, and it keeps one whose links over-count (the
+  // link cap's unsplit links between overlapping elements) within twice the physical bound.
+  static constexpr float kBoundSlack = 2.0f;
+  Rgb bound_;
+  size_t clamped_ = 0;  // elements the last pull() clamped to bound_
   size_t link_cap_ = options_.max_links > 0 ? options_.max_links : refinement_link_cap(scene_.mesh.triangle_count());
   double emitted_luminance_ = 0;  // luminance(scene_.emitted_power()), set by run()
 };
@@ -562,6 +573,7 @@ bool FcrSolver::refine(float epsilon, bool first, RoundRecord& record) {
 // reverse sweep sees every child before its parent.
 void FcrSolver::pull(double& reflected_power) {
   reflected_power = 0;
+  clamped_ = 0;
   for (size_t i = h_.element_count(); i-- > 0;) {
     const uint32_t e = uint32_t(i);
     const ElementMoments& m = h_.moments[e];
@@ -586,19 +598,28 @@ void FcrSolver::pull(double& reflected_power) {
     const Rgb& ambient = ambient_total_[e];
     if (is_planar(h_.kind[e])) {
       const Vec3f& n = h_.face_normal[h_.node[e]];
+      bool clamped = false;
       for (int ch = 0; ch < 3; ++ch) {
-        const float reflected = m.reflectance_area[ch] * face_irradiance(n, front[ch], irradiance[ch], ambient[ch]);
+        float received = face_irradiance(n, front[ch], irradiance[ch], ambient[ch]);
+        if (received > bound_[ch]) received = bound_[ch], clamped = true;
+        const float reflected = m.reflectance_area[ch] * received;
         power_[e][ch] = m.emitted_power_vector[ch] + reflected * n;
         scalar_power_[e][ch] = m.emitted_power_w[ch] + reflected;
         reflected_power += kLuminance[ch] * reflected;
       }
+      clamped_ += clamped;
     } else {
+      bool clamped = false;
       for (int ch = 0; ch < 3; ++ch) {
         // The front part is non-negative on every face, so its reflected power is exactly
         // (Σ ρA n)·Ẽ_front; only the rest needs the clamped estimate.
-        const float reflected = std::max(0.0f, m.reflectance_vector_area[ch].dot(front[ch])) +
+        float reflected = std::max(0.0f, m.reflectance_vector_area[ch].dot(front[ch])) +
                                 frontier_reflected_power(m, ch, irradiance[ch] - front[ch]) +
                                 ambient[ch] * m.reflectance_area[ch];
+        // No face receives more than bound_ (see there), so Σ ρA·bound_ caps what the
+        // element reflects.
+        const float most = m.reflectance_area[ch] * bound_[ch];
+        if (reflected > most) reflected = most, clamped = true;
         // M·Ẽ = Σ ρA n (n·Ẽ) counts a face turned away from Ẽ (n·Ẽ < 0) as if it reflected
         // toward Ẽ: two back-to-back faces give twice the front face's P⃗. No set of faces can
         // radiate a power vector longer than its scalar power, so the reflected part is scaled
@@ -610,12 +631,13 @@ void FcrSolver::pull(double& reflected_power) {
         power_[e][ch] = m.emitted_power_vector[ch] + reflected_vector;
         scalar_power_[e][ch] = m.emitted_power_w[ch] + reflected;
         if (!isotropic_) {
-          reflected_power += kLuminance[ch] * (m.reflectance_vector_area[ch].dot(irradiance[ch]) +
-                                               ambient[ch] * m.reflectance_area[ch]);
+          reflected_power += kLuminance[ch] * std::min(most, m.reflectance_vector_area[ch].dot(irradiance[ch]) +
+                                                                   ambient[ch] * m.reflectance_area[ch]);
           continue;
         }
         reflected_power += kLuminance[ch] * reflected;
       }
+      clamped_ += clamped;
       set_remainder(e);
     }
     estimate_[e] = frontier_estimate(e, irradiance, ambient);
@@ -748,7 +770,8 @@ void FcrSolver::final_push(RadiositySolution& solution) const {
     Rgb b = h_.face_emitted_radiosity[f];
     const Vec3f& n = h_.face_normal[f];
     for (int c = 0; c < 3; ++c)
-      b[c] += h_.face_reflectance[f][c] * face_irradiance(n, front_total_[e][c], total_[e][c], ambient_total_[e][c]);
+      b[c] += h_.face_reflectance[f][c] *
+              std::min(bound_[c], face_irradiance(n, front_total_[e][c], total_[e][c], ambient_total_[e][c]));
     return b;
   };
   std::vector<uint32_t> outputs;
@@ -882,11 +905,34 @@ FcrResult FcrSolver::run() {
   result.ambient_irradiance = ambient_total_;
   result.power = power_;
   result.source_remainder = remainder_;
+  result.irradiance_bound = bound_;
+  result.irradiance_clamped_elements = clamped_;
+  if (clamped_ > 0) {
+    char text[400];
+    std::snprintf(text, sizeof text,
+                  "fcr: %zu elements received more than twice the irradiance any surface of this scene can (2 max Ee/(1 "
+                  "- max rho) = %.3g W/m2) and were clamped to it: their links over-count (near or overlapping elements, e.g. "
+                  "links the link cap accepted unsplit); the image stays bounded but is not accurate there",
+                  clamped_, double(bound_.maxCoeff()));
+    log_warning(text);
+  }
   result.hierarchy = std::move(h_);
   return result;
 }
 
 }  // namespace
+
+Rgb irradiance_bound(const ElementHierarchy& h) {
+  Rgb emitted = Rgb::Zero(), reflectance = Rgb::Zero();
+  for (size_t f = 0; f < h.face_emitted_radiosity.size(); ++f) {
+    emitted = emitted.cwiseMax(h.face_emitted_radiosity[f]);
+    reflectance = reflectance.cwiseMax(h.face_reflectance[f]);
+  }
+  Rgb bound;
+  for (int c = 0; c < 3; ++c)
+    bound[c] = reflectance[c] < 1.0f ? emitted[c] / (1.0f - reflectance[c]) : std::numeric_limits<float>::infinity();
+  return bound;
+}
 
 FcrResult solve_face_cluster_radiosity_detailed(const Scene& scene, const ClusterTree& tree, const RayScene& rays,
                                                 const FcrOptions& options) {

@@ -9,6 +9,7 @@
 // early rounds are cheap and their solution feeds the radiosity estimates of the later ones.
 #pragma once
 #include <algorithm>
+#include <limits>
 #include <span>
 #include <vector>
 
@@ -147,6 +148,17 @@ inline float face_irradiance(const Vec3f& n, const Vec3f& front, const Vec3f& ir
   return std::max(0.0f, n.dot(front)) + std::max(0.0f, n.dot(irradiance - front)) + ambient;
 }
 
+// The most irradiance any face of the scene can receive, per channel (W/m²): irradiance at a point
+// is ∫ L cos θ dω ≤ π L_max = B_max over its hemisphere, and no radiosity exceeds
+// max Eᵉ / (1 − max ρ) (B ≤ Eᵉ_max + ρ_max B_max). Infinite where max ρ ≥ 1. The solver, its final
+// push, every display and the gather clamp a face's irradiance to twice it (FcrResult::
+// irradiance_bound; why twice: face_cluster_radiosity.cpp, kBoundSlack): a sound solution never
+// gets there, and an approximate one whose links over-count stays bounded, e.g. the point links
+// between overlapping elements that the link cap (FcrOptions::max_links) accepts unsplit: 70
+// volume nodes of pages around a hinge each delivering ~B/4 to one receiver made the Jacobi
+// sweep's gain 2.2, and the solve diverged (10^20 W reflected of 5842 W emitted) before it.
+Rgb irradiance_bound(const ElementHierarchy& h);
+
 // Everything the solver built, for tests and diagnostics. `hierarchy` points into the scene and
 // the tree, which must outlive it.
 struct FcrResult {
@@ -167,12 +179,18 @@ struct FcrResult {
   // point link on top of max(0, P⃗·d̂): π × intensity = cluster_intensity_pi(power, d̂, remainder)
   // (vector_transfer.h). Zero for planar elements.
   std::vector<Rgb> source_remainder;
+  // 2 × irradiance_bound(hierarchy), which face_irradiance (and the gather) clamp to.
+  Rgb irradiance_bound = Rgb::Constant(std::numeric_limits<float>::infinity());
+  // Elements whose irradiance the solver's last sweep clamped to irradiance_bound (0 in a sound
+  // solution; the solver warns when it is not).
+  size_t irradiance_clamped_elements = 0;
 };
 
 inline float FcrResult::face_irradiance(uint32_t e, const Vec3f& n, int c) const {
   const float ambient = e < ambient_irradiance.size() ? ambient_irradiance[e][c] : 0.0f;
-  if (e < front_irradiance.size()) return facerad::face_irradiance(n, front_irradiance[e][c], irradiance[e][c], ambient);
-  return facerad::face_irradiance(n, irradiance[e][c], ambient);
+  if (e < front_irradiance.size())
+    return std::min(irradiance_bound[c], facerad::face_irradiance(n, front_irradiance[e][c], irradiance[e][c], ambient));
+  return std::min(irradiance_bound[c], facerad::face_irradiance(n, irradiance[e][c], ambient));
 }
 
 FcrResult solve_face_cluster_radiosity_detailed(const Scene& scene, const ClusterTree& tree, const RayScene& rays,

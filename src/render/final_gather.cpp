@@ -532,7 +532,9 @@ Rgb gather_links(const GatherContext& context, uint32_t t, uint32_t leaf, const 
 
 Rgb gather_irradiance(const GatherContext& context, const RayScene& rays, uint32_t t, uint32_t leaf, const Vec3f& x,
                       const Vec3f& n, const GatherOptions& options, Pcg32& rng, size_t& visibility_rays) {
-  return gather_links(context, t, leaf, x, n, options, rng, visibility_rays, ImmediateVisibility{rays}).cwiseMax(0.0f);
+  return gather_links(context, t, leaf, x, n, options, rng, visibility_rays, ImmediateVisibility{rays})
+      .cwiseMax(0.0f)
+      .cwiseMin(context.result->irradiance_bound);
 }
 
 Rgb gather_radiance(const GatherContext& context, const RayScene& rays, uint32_t t, const Vec3f& x,
@@ -666,7 +668,10 @@ Image render_gather(const Scene& scene, const RayScene& rays, const Camera& came
               const uint32_t sample = uint32_t(p * spp + i);
               if (!s.shaded[sample]) continue;
               const uint32_t t = s.hits[sample].triangle;
-              sum += (h.face_emitted_radiosity[t] + h.face_reflectance[t] * s.irradiance[sample].cwiseMax(0.0f)) / kPi;
+              // Clamped to [0, irradiance_bound] (face_cluster_radiosity.h: twice what any point
+              // of the scene can receive), as the solver's own faces are.
+              const Rgb received = s.irradiance[sample].cwiseMax(0.0f).cwiseMin(result.irradiance_bound);
+              sum += (h.face_emitted_radiosity[t] + h.face_reflectance[t] * received) / kPi;
             }
             image.set_rgb(px, y, sum / float(spp));
           }

@@ -24,7 +24,9 @@
 namespace facerad::test {
 namespace {
 
-Scene reflective_book(int pages, float reflectance) {
+// alternate: every other page wound the other way, so that pages 2j and 2j+1 face each other
+// across a wedge of 360°/pages (each pair nearly a closed slot: their fronts exchange light).
+Scene reflective_book(int pages, float reflectance, bool alternate = false) {
   Scene scene;
   scene.path = "generated:reflective-book";
   const uint32_t page = add_material(scene, "page", Rgb::Constant(reflectance), Rgb::Constant(1.0f / kPi));
@@ -33,7 +35,10 @@ Scene reflective_book(int pages, float reflectance) {
   for (int k = 0; k < pages; ++k) {
     const double angle = 2.0 * kPiD * (k + 0.5) / pages;
     book.positions.push_back(Vec3f(float(std::cos(angle)), 0.5f, float(std::sin(angle))));
-    book.indices.insert(book.indices.end(), {0u, 1u, uint32_t(k + 2)});
+    if (alternate && k % 2 == 1)
+      book.indices.insert(book.indices.end(), {1u, 0u, uint32_t(k + 2)});
+    else
+      book.indices.insert(book.indices.end(), {0u, 1u, uint32_t(k + 2)});
   }
   add_surface_mesh(scene, "book", book, page);
   return scene;
@@ -74,6 +79,45 @@ TEST(FcrLinkCap, AReflectiveBookStopsAtTheCapSaysSoAndStaysPhysical) {
     }
   std::printf("  %d pages, cap %zu: %zu links, %zu elements, worst B - Ee = %.3g (exact 0), reflected %.3g of %.3g W\n",
               pages, cap, stats.links, stats.elements, worst, stats.reflected_power, stats.emitted_power);
+}
+
+TEST(FcrLinkCap, ABookOfFacingPagesAtTheCapStaysBounded) {
+  // 2000 pages of alternating winding, cap 50,000, ε 2e-5: the cap is hit in round 0, and what it
+  // accepts unsplit includes point links between volume nodes of 16 pages around the hinge whose
+  // centroids lie 0.07-0.3 apart inside bounding spheres of radius 0.67. Each delivers about B/4
+  // to its receiver (gain ≈ 1/A_s), one receiver had ~70 of them, the Jacobi sweep's gain was
+  // ~2.2 and the solve diverged: 1.0e21 W reflected of 5,842 W emitted, pixels 1.2e17 × Le
+  // (before the irradiance clamp, face_cluster_radiosity.h irradiance_bound). 500 or 1000 pages
+  // with caps of 1,000-10,000 stay sound without the clamp, so this size is the test (0.8 CPU-s).
+  constexpr int kPages = 2000;
+  constexpr size_t kCap = 50000;
+  constexpr float kRho = 0.5f;
+  const Scene scene = reflective_book(kPages, kRho, true);
+  const ClusterTree tree = build_cluster_tree(scene.mesh, build_topology(scene.mesh));
+  RayScene rays(scene.mesh);
+  FcrOptions options;
+  options.max_links = kCap;
+  options.error = 2e-5;
+  const FcrResult r = solve_face_cluster_radiosity_detailed(scene, tree, rays, options);
+  const RadiosityStats& stats = r.solution.stats;
+  bool hit = false;
+  for (const std::string& round : stats.rounds_json) hit |= round.find("\"link_cap_hit\": true") != std::string::npos;
+  EXPECT_TRUE(hit) << "the cap was never reached: the test no longer exercises it";
+  // Physics: no face reflects more than ρ × the hemisphere at the brightest radiosity, B ≤ Eᵉ/(1 − ρ)
+  // = 2, so the reflected power is at most ρ/(1 − ρ) = 1 × the emitted. The solution is
+  // approximate at the cap (the clamp allows faces up to Eᵉ + ρ · 2 · 2 = 3), so this bounds its
+  // total, not each face.
+  EXPECT_TRUE(std::isfinite(stats.reflected_power));
+  EXPECT_LE(stats.reflected_power, stats.emitted_power * kRho / (1.0 - kRho));
+  for (const Rgb& b : r.solution.radiosity)
+    for (int c = 0; c < 3; ++c) {
+      ASSERT_TRUE(std::isfinite(b[c]));
+      ASSERT_GE(b[c], 1.0f - 1e-6f);
+      ASSERT_LE(b[c], 1.0f + kRho * 2.0f * (1.0f / (1.0f - kRho)) * (1.0f + 1e-5f));
+    }
+  std::printf("  %d facing pages, cap %zu: %zu links, %zu elements, %zu elements clamped, reflected %.4g of %.4g W\n",
+              kPages, kCap, stats.links, stats.elements, r.irradiance_clamped_elements, stats.reflected_power,
+              stats.emitted_power);
 }
 
 }  // namespace
