@@ -79,9 +79,12 @@ sanitizer_skips=(
   # tessellate the same files; fcr and the path tracer run on generated scenes in every other test.
   'MgfCompare\.ClassroomFcrMatchesThePathTracerPerSurface'
   'MgfCompare\.OfficeFcrMatchesThePathTracerPerSurface'
-  # 5 CPU-s in Release (fcr with the near-contact options and --imprint-lamps, the path tracer at
-  # 1024 spp): Imprint.* runs the imprint on the same corridor, MgfSharedScenes.* loads it.
+  # 5-15 s in Release (fcr at render's defaults, the path tracer at 1024 spp): Imprint.* runs the imprint on the same corridor, MgfSharedScenes.* loads it.
   'MgfCompare\.CorridorFcrMatchesThePathTracerPerSurface'
+  # 17 s and 2.5 s in Release: the hospital's office and cube.mgf, as the three above (the same
+  # comparison, the same reader and solver paths on other shared files).
+  'MgfCompare\.HospitalFcrMatchesThePathTracerPerSurface'
+  'MgfCompare\.CubeFcrMatchesThePathTracerPerSurface'
   # 45 s: fcr on the Cornell box: Aov.LayersPresentSizedAndClusterIdsMatchTheClusterCommand (the
   # same box, fcr through the CLI), FcrPhysics.*.
   'FcrCornell\.SurfaceMeansMatchThePathTracerAndConverge'
