@@ -188,9 +188,10 @@ struct FcrResult {
 
 inline float FcrResult::face_irradiance(uint32_t e, const Vec3f& n, int c) const {
   const float ambient = e < ambient_irradiance.size() ? ambient_irradiance[e][c] : 0.0f;
-  if (e < front_irradiance.size())
-    return std::min(irradiance_bound[c], facerad::face_irradiance(n, front_irradiance[e][c], irradiance[e][c], ambient));
-  return std::min(irradiance_bound[c], facerad::face_irradiance(n, irradiance[e][c], ambient));
+  const float received = e < front_irradiance.size()
+                             ? facerad::face_irradiance(n, front_irradiance[e][c], irradiance[e][c], ambient)
+                             : facerad::face_irradiance(n, irradiance[e][c], ambient);
+  return std::min(irradiance_bound[c], received);
 }
 
 FcrResult solve_face_cluster_radiosity_detailed(const Scene& scene, const ClusterTree& tree, const RayScene& rays,

@@ -15,6 +15,7 @@
 #include <cmath>
 #include <string>
 
+#include "book_mesh.h"
 #include "cluster/face_clustering.h"
 #include "radiosity/face_cluster_radiosity.h"
 #include "radiosity_test_scenes.h"
@@ -24,23 +25,12 @@
 namespace facerad::test {
 namespace {
 
-// alternate: every other page wound the other way, so that pages 2j and 2j+1 face each other
-// across a wedge of 360°/pages (each pair nearly a closed slot: their fronts exchange light).
+// alternate: every other page wound the other way (book_mesh.h).
 Scene reflective_book(int pages, float reflectance, bool alternate = false) {
   Scene scene;
   scene.path = "generated:reflective-book";
   const uint32_t page = add_material(scene, "page", Rgb::Constant(reflectance), Rgb::Constant(1.0f / kPi));
-  SurfaceMesh book;
-  book.positions = {Vec3f(0, 0, 0), Vec3f(0, 1, 0)};
-  for (int k = 0; k < pages; ++k) {
-    const double angle = 2.0 * kPiD * (k + 0.5) / pages;
-    book.positions.push_back(Vec3f(float(std::cos(angle)), 0.5f, float(std::sin(angle))));
-    if (alternate && k % 2 == 1)
-      book.indices.insert(book.indices.end(), {1u, 0u, uint32_t(k + 2)});
-    else
-      book.indices.insert(book.indices.end(), {0u, 1u, uint32_t(k + 2)});
-  }
-  add_surface_mesh(scene, "book", book, page);
+  add_surface_mesh(scene, "book", book_mesh(pages, alternate), page);
   return scene;
 }
 

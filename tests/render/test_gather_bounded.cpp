@@ -24,6 +24,7 @@
 #include <cstdio>
 #include <string>
 
+#include "book_mesh.h"
 #include "cluster/face_clustering.h"
 #include "radiosity/face_cluster_radiosity.h"
 #include "render/final_gather.h"
@@ -38,12 +39,11 @@ Scene gather_reflective_book(int pages, float reflectance) {
   Scene scene;
   const uint32_t page = add_material(scene, "page", Rgb::Constant(reflectance), Rgb::Constant(1.0f / kPi));
   // Shared corners: the pages are one connected fan, as the OBJ generator writes it.
+  const SurfaceMesh book = book_mesh(pages);
   TriangleMesh& mesh = scene.mesh;
-  mesh.positions = {Vec3f(0, 0, 0), Vec3f(0, 1, 0)};
+  mesh.positions = book.positions;
+  mesh.indices = book.indices;
   for (int k = 0; k < pages; ++k) {
-    const double angle = 2.0 * kPiD * (k + 0.5) / pages;
-    mesh.positions.push_back(Vec3f(float(std::cos(angle)), 0.5f, float(std::sin(angle))));
-    mesh.indices.insert(mesh.indices.end(), {0u, 1u, uint32_t(k + 2)});
     mesh.material.push_back(page);
     mesh.object.push_back(0);
     mesh.source_face.push_back(uint32_t(k));
