@@ -3,11 +3,14 @@
 // contraction counters, the heap comparison (lazy vs indexed) and OBB tightness.
 //   build/bench/bench_cluster [--levels 8] [--geodesic F] [--skip-shared] [--heap-compare]
 //                             [--face-order original|shuffle|spatial] [--queue bucket|heap] [--distances]
+//                             [--no-prefault] [--compare-queues R] [--compare-prefault R] [--geometry-rounds R]
 // --queue picks the lazy contraction's priority queue: the bucketed queue (default) or LazyHeap.
 // --distances replays the formations and prints how far apart in the greedy order contractions
 // touching the same clusters lie (print_contraction_distances: what a speculative parallel
 // contraction could overlap).
-// --compare-queues R times the contraction alone with each queue, R rounds interleaved, and exits.
+// --compare-queues R times the contraction alone with each queue, R rounds interleaved, and exits;
+// --compare-prefault R the same with ClusterOptions::prefault_pages off and on (with --geodesic F on
+// that sphere instead of the displaced one). --no-prefault: the contraction faults its own pages.
 // --geometry-rounds R times the node geometry pass alone (planes, frames, boxes) R times on one
 // contracted tree, and exits.
 // --face-order renumbers the generated sphere's triangles first (how much the contraction's speed
@@ -38,6 +41,20 @@
 // exact evaluations (0.66M in the loop, 1.97M initial), so the eigen-solve is not the cost;
 // the stalls are the edge records of surfacing keys, the adjacency walk's chained edge misses and
 // leaves' index triple -> corners (leaf_sums), and first-touch page faults of the sums pool.
+// Session 11 (c998c10, issue 3's 1M figure: --levels 0 --geodesic 224, 1,003,520 triangles, load
+// 6-10): CPU-s init 0.62-0.79 (parallel) | contraction 1.18-1.28 | tree arrays 0.05 | face order
+// 0.02, node geometry 0.94-1.04 (parallel); so ~0.31 + 1.22 + 0.05 + 0.49 = ~2.07 s wall if the
+// parallel phases scaled to 2 cores on an idle machine. Peak 296 bytes/face (set in the node
+// geometry pass; 281 at the contraction's end). perf (cpu-clock, 2 kHz) of the contraction's
+// samples: the merge (adjacency walk, marking, relinking, sums, bounds) 42%, the queue loop
+// (surfacing keys' edge records: the top-of-loop load of le.cost is most of it) 22%, exact costs
+// when a bound surfaces (edge_cost_now: its floors, sums and leaf corners, then the eigenvector)
+// 17%, the kernel zeroing first-touched pages (clear_page_erms: the sums pool and the formations)
+// 12.6%, min_eigenvalue_lower_bound 3.4%. The page zeroing now runs on the idle second core
+// (PagePrefaulter, ClusterOptions::prefault_pages): --compare-prefault 5, same process, load ~6:
+// the contraction's thread median 1.237 -> 1.161 CPU-s (min 1.173 -> 1.100), same hash; its
+// faults left the contraction's samples (274 -> 8 of ~2000), peak at the contraction's end
+// 281 -> 283-284 bytes/face (the look-ahead), overall peak 296 unchanged.
 #include <meshoptimizer.h>
 
 #include <algorithm>
@@ -218,6 +235,8 @@ void run(const std::string& name, const TriangleMesh& mesh, const ClusterOptions
   double cpu = stats.init_cpu_seconds + stats.clustering_cpu_seconds + stats.tree_arrays_cpu_seconds + stats.boxes_cpu_seconds;
   std::printf("  CPU time (all threads): init %.3f s, clustering %.3f s, boxes %.3f s (+ tree arrays) = %.3f s (%.2f M faces per CPU-s)\n",
               stats.init_cpu_seconds, stats.clustering_cpu_seconds, stats.boxes_cpu_seconds, cpu, n / cpu * 1e-6);
+  std::printf("  contraction thread alone %.3f CPU-s (page prefaulting %s)\n", stats.clustering_thread_cpu_seconds,
+              options.prefault_pages ? "on a helper thread" : "off");
   std::printf("  CPU split: dual graph %.3f, slot arrays %.3f, initial costs %.3f, heap build %.3f | contraction %.3f | "
               "tree link arrays %.3f | face order %.3f, node geometry (planes, frames, boxes) %.3f s\n",
               stats.dual_graph_cpu_seconds, stats.slots_cpu_seconds, stats.initial_costs_cpu_seconds,
@@ -279,20 +298,21 @@ void run(const std::string& name, const TriangleMesh& mesh, const ClusterOptions
   }
 }
 
-// The contraction alone (contract_dual_graph) with each lazy queue in turn, `rounds` times
-// interleaved in one process, so both see the same load: min and median CPU-s and wall of the
-// contraction phase, and whether the hierarchies agree bit for bit.
-void compare_queues(const TriangleMesh& mesh, int rounds) {
+// The contraction alone (contract_dual_graph) with each of two option sets in turn, `rounds` times
+// interleaved in one process, so both see the same load: min and median CPU-s (process, and the
+// contraction's own thread) and wall of the contraction phase, and whether the hierarchies agree
+// bit for bit.
+void compare_contractions(const TriangleMesh& mesh, int rounds, const ClusterOptions (&variants)[2],
+                          const char* const (&names)[2]) {
   MeshTopology topology = build_topology(mesh);
-  std::vector<double> cpu[2], wall[2];
+  std::vector<double> cpu[2], thread_cpu[2], wall[2];
   uint64_t hash[2] = {0, 0};
   for (int r = 0; r < rounds; ++r) {
     for (int q = 0; q < 2; ++q) {
-      ClusterOptions options;
-      options.bucket_queue = q == 1;
       ClusterStats stats;
-      ClusterTree tree = contract_dual_graph(mesh, topology, options, &stats);
+      ClusterTree tree = contract_dual_graph(mesh, topology, variants[q], &stats);
       cpu[q].push_back(stats.clustering_cpu_seconds);
+      thread_cpu[q].push_back(stats.clustering_thread_cpu_seconds);
       wall[q].push_back(stats.clustering_seconds);
       hash[q] = hierarchy_hash(tree);
     }
@@ -301,10 +321,12 @@ void compare_queues(const TriangleMesh& mesh, int rounds) {
     std::sort(v.begin(), v.end());
     return v[v.size() / 2];
   };
+  auto least = [](const std::vector<double>& v) { return *std::min_element(v.begin(), v.end()); };
   for (int q = 0; q < 2; ++q)
-    std::printf("  contraction, %s: CPU-s min %.3f median %.3f | wall min %.3f median %.3f (%d rounds), hierarchy hash %016llx\n",
-                q ? "bucket queue" : "8-ary heap  ", *std::min_element(cpu[q].begin(), cpu[q].end()), median(cpu[q]),
-                *std::min_element(wall[q].begin(), wall[q].end()), median(wall[q]), rounds, (unsigned long long)hash[q]);
+    std::printf("  contraction, %s: CPU-s min %.3f median %.3f | its thread min %.3f median %.3f | wall min %.3f "
+                "median %.3f (%d rounds), hierarchy hash %016llx\n",
+                names[q], least(cpu[q]), median(cpu[q]), least(thread_cpu[q]), median(thread_cpu[q]), least(wall[q]),
+                median(wall[q]), rounds, (unsigned long long)hash[q]);
 }
 
 // The node geometry pass alone (compute_node_geometry: planes, frames, boxes), `rounds` times on
@@ -342,8 +364,8 @@ void time_node_geometry(const TriangleMesh& mesh, int rounds) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  int levels = 8, geodesic = 0, compare_rounds = 0, geometry_rounds = 0;
-  bool skip_shared = false, heap_compare = false, distances = false;
+  int levels = 8, geodesic = 0, compare_rounds = 0, geometry_rounds = 0, prefault_rounds = 0;
+  bool skip_shared = false, heap_compare = false, distances = false, prefault = true;
   std::string face_order = "original", queue = "bucket";
   for (int i = 1; i < argc; ++i) {
     if (!std::strcmp(argv[i], "--levels") && i + 1 < argc) levels = std::atoi(argv[++i]);
@@ -351,18 +373,35 @@ int main(int argc, char** argv) {
     else if (!std::strcmp(argv[i], "--skip-shared")) skip_shared = true;
     else if (!std::strcmp(argv[i], "--heap-compare")) heap_compare = true;
     else if (!std::strcmp(argv[i], "--distances")) distances = true;
+    else if (!std::strcmp(argv[i], "--no-prefault")) prefault = false;
     else if (!std::strcmp(argv[i], "--face-order") && i + 1 < argc) face_order = argv[++i];
     else if (!std::strcmp(argv[i], "--queue") && i + 1 < argc) queue = argv[++i];
     else if (!std::strcmp(argv[i], "--compare-queues") && i + 1 < argc) compare_rounds = std::atoi(argv[++i]);
     else if (!std::strcmp(argv[i], "--geometry-rounds") && i + 1 < argc) geometry_rounds = std::atoi(argv[++i]);
+    else if (!std::strcmp(argv[i], "--compare-prefault") && i + 1 < argc) prefault_rounds = std::atoi(argv[++i]);
   }
   Timer gen;
   TriangleMesh sphere = test::make_sphere(levels, 0.15f);
   reorder_faces(sphere, face_order);
   std::printf("generated sphere (levels %d) in %.2f s, peak RSS so far %.0f MB\n", levels, gen.seconds(),
               peak_memory_bytes() / 1e6);
-  if (compare_rounds > 0) {
-    compare_queues(sphere, compare_rounds);
+  if (compare_rounds > 0 || prefault_rounds > 0) {
+    TriangleMesh geodesic_mesh;
+    if (geodesic > 0) {  // compare on the geodesic sphere instead of the displaced one
+      SphereShape shape;
+      shape.bumps = {{Vec3f(1, 0, 0), 5.0f, 0.09f, 1.0f}, {Vec3f(0, 0.6f, 0.8f), 7.0f, 0.06f, 2.0f}};
+      SurfaceMesh surface = facerad::make_sphere(shape, geodesic);
+      geodesic_mesh = test::make_mesh(std::move(surface.positions), std::move(surface.indices));
+    }
+    const TriangleMesh& target = geodesic > 0 ? geodesic_mesh : sphere;
+    ClusterOptions variants[2];
+    if (compare_rounds > 0) {
+      variants[0].bucket_queue = false;
+      compare_contractions(target, compare_rounds, variants, {"8-ary heap  ", "bucket queue"});
+    } else {
+      variants[0].prefault_pages = false;
+      compare_contractions(target, prefault_rounds, variants, {"no prefault ", "prefault    "});
+    }
     return 0;
   }
   if (geometry_rounds > 0) {
@@ -371,6 +410,7 @@ int main(int argc, char** argv) {
   }
   ClusterOptions options;
   options.bucket_queue = queue != "heap";
+  options.prefault_pages = prefault;
   run("displaced sphere (face order " + face_order + ")", sphere, options, true, distances);
   if (geodesic > 0) {
     SphereShape shape;

@@ -28,6 +28,10 @@ struct ClusterOptions {
   // kLazy's queue: the bucketed queue (bucket_queue.h) or the run + 8-ary heap (LazyHeap,
   // cluster_heap.h). Same keys, same pop order, same hierarchy; kept switchable to measure.
   bool bucket_queue = true;
+  // Fault the contraction's growing arrays in on a helper thread ahead of their use
+  // (page_prefaulter.h) instead of in the sequential loop. Same hierarchy; kept switchable to
+  // measure (bench_cluster --no-prefault).
+  bool prefault_pages = true;
 };
 
 // What happened while building a ClusterTree (for `facerad cluster` and the benchmark).
@@ -38,6 +42,9 @@ struct ClusterStats {
   // CPU time of the process (all threads) in the same phases: on a busy machine wall time
   // measures the neighbours, this measures us.
   double init_cpu_seconds = 0, clustering_cpu_seconds = 0, boxes_cpu_seconds = 0;
+  // CPU time of the contraction's own thread alone (the sequential loop: the build's critical
+  // path), without what helper threads spend meanwhile (ClusterOptions::prefault_pages).
+  double clustering_thread_cpu_seconds = 0;
   // The same phases split finer (CPU seconds of the process): init = dual graph + slot arrays
   // (edges, adjacency lists, per-slot records) + initial costs + heap build; after the
   // contraction, the tree's link arrays from the formations (tree_arrays, counted in no phase

@@ -8,11 +8,13 @@
 #include "cluster/dual_graph.h"
 #include "cluster/huge_pages.h"
 #include "cluster/node_geometry.h"
+#include "cluster/page_prefaulter.h"
 #include "scene/timer.h"
 
 #include <cassert>
 #include <cmath>
 #include <limits>
+#include <optional>
 #include <ctime>
 #include <malloc.h>
 
@@ -25,6 +27,17 @@ double process_cpu_seconds() {
   clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
   return double(ts.tv_sec) + 1e-9 * double(ts.tv_nsec);
 }
+double thread_cpu_seconds() {
+  timespec ts;
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return double(ts.tv_sec) + 1e-9 * double(ts.tv_nsec);
+}
+
+// The sums pool is populated (PagePrefaulter) this many records at a time, up to two such chunks
+// ahead of the records in use: 8192 x 160 bytes = 1.25 MiB, so the look-ahead the process holds
+// beyond what the contraction touches is at most ~2.5 MiB (plus the huge page in progress), and
+// the prefaulting thread is woken once per 8192 new records.
+constexpr size_t kPoolPrefaultRecords = 8192;
 
 // How many keys of the sorted initial run ahead of its front the contraction prefetches edges.
 constexpr size_t kRunPrefetchDistance = 8;
@@ -97,6 +110,8 @@ struct ClusterState {
   std::vector<LiveEdge> edges;
   // Scratch of run_contraction (capacity kept from merge to merge: no allocation once grown).
   std::vector<Neighbour> around_a, around_b;
+  // Faults the pool's pages in ahead of new_record, on another thread (null: the loop faults them).
+  PagePrefaulter* pool_faults = nullptr;
 
   void leaf_sums(uint32_t t, SlotSums& out) const {
     out.quadric = ClusterQuadric::triangle(frame.to_model(mesh->corner(t, 0)), frame.to_model(mesh->corner(t, 1)),
@@ -119,6 +134,8 @@ struct ClusterState {
       return r;
     }
     assert(pool.size() < pool.capacity());
+    if (pool_faults && pool.size() % kPoolPrefaultRecords == 0)
+      pool_faults->request(pool.data() + std::min(pool.capacity(), pool.size() + 2 * kPoolPrefaultRecords));
     pool.emplace_back();
     return uint32_t(pool.size() - 1);
   }
@@ -487,12 +504,26 @@ ClusterTree contract_dual_graph(const TriangleMesh& mesh, const MeshTopology& to
 
   // Initialisation ends once the queue is built (either kind): its time and CPU, the queue's share
   // of the CPU, and the clocks restart for the contraction.
+  // The contraction writes two growing arrays it reserved untouched: the formations (all n - 1
+  // of them, in order) and the sums pool (as far as merged clusters are alive at once). Their
+  // first-touch faults are taken on another thread while the contraction runs
+  // (page_prefaulter.h): the formations all at once, the pool two chunks ahead of its use.
+  std::optional<PagePrefaulter> formed_faults, pool_faults;
+  double thread_cpu_start = 0;
   auto end_init_phase = [&] {
     stats.init_seconds = timer.seconds();
     stats.init_cpu_seconds = process_cpu_seconds() - cpu_start;
     stats.heap_build_cpu_seconds = stats.init_cpu_seconds - stats.dual_graph_cpu_seconds - stats.slots_cpu_seconds -
                                    stats.initial_costs_cpu_seconds;
+    if (options.prefault_pages && n > 1) {
+      formed_faults.emplace(formed.data(), formed.capacity() * sizeof(Formation));
+      formed_faults->request(formed.data() + formed.capacity());
+      pool_faults.emplace(st.pool.data(), st.pool.capacity() * sizeof(SlotSums));
+      pool_faults->request(st.pool.data() + std::min(st.pool.capacity(), 2 * kPoolPrefaultRecords));
+      st.pool_faults = &*pool_faults;
+    }
     cpu_start = process_cpu_seconds();
+    thread_cpu_start = thread_cpu_seconds();
     timer.reset();
   };
 
@@ -622,6 +653,10 @@ ClusterTree contract_dual_graph(const TriangleMesh& mesh, const MeshTopology& to
     }
   }
   stats.clustering_seconds = timer.seconds();
+  stats.clustering_thread_cpu_seconds = thread_cpu_seconds() - thread_cpu_start;
+  st.pool_faults = nullptr;
+  formed_faults.reset();
+  pool_faults.reset();
   stats.clustering_cpu_seconds = process_cpu_seconds() - cpu_start;
 
   cpu_start = process_cpu_seconds();
