@@ -11,6 +11,7 @@
 #include "cluster/page_prefaulter.h"
 #include "scene/timer.h"
 
+#include <bit>
 #include <cassert>
 #include <cmath>
 #include <limits>
@@ -41,6 +42,10 @@ constexpr size_t kPoolPrefaultRecords = 8192;
 
 // How many keys of the sorted initial run ahead of its front the contraction prefetches edges.
 constexpr size_t kRunPrefetchDistance = 8;
+// How many keys ahead it prefetches those edges' end slots (floors), read from the edge records.
+constexpr size_t kRunFloorDistance = 4;
+// And their sums (records or leaf index triples), read from those floors.
+constexpr size_t kRunSumsDistance = 2;
 
 constexpr float kDeadEdge = std::numeric_limits<float>::quiet_NaN();
 inline bool alive(float cost) { return cost == cost; }
@@ -213,9 +218,14 @@ float sanitize(double cost) {
 }
 
 // float no larger than v (v >= 0).
+// std::nextafter(f, 0.0f) is a library call (it was ~1% of the contraction's samples); for a
+// nonzero f, finite or infinite, the float next toward zero is the one whose bit pattern is one
+// less (sign and magnitude), and nextafter(±0, 0) is +0: the same value in every case.
 inline float float_below(double v) {
   float f = float(v);
-  return double(f) > v ? std::nextafter(f, 0.0f) : f;
+  if (!(double(f) > v)) return f;
+  if (f == 0.0f) return 0.0f;
+  return std::bit_cast<float>(std::bit_cast<uint32_t>(f) - 1u);
 }
 
 // The cost of contracting edge e now. The two ends' floors are independent cache misses, and so
@@ -570,6 +580,25 @@ ClusterTree contract_dual_graph(const TriangleMesh& mesh, const MeshTopology& to
         // (the cursor moves by one per pop from the run, so each run key is prefetched once).
         if (const uint64_t ahead = heap.run_ahead(kRunPrefetchDistance); ahead != BucketQueue::kNoKey)
           prefetch(&st.edges[key_edge(ahead)]);
+        // A run key that is contracted or evaluated when it surfaces reads its two ends' floors
+        // next: they are fetched kRunFloorDistance keys ahead, from the edge record fetched above
+        // (kRunPrefetchDistance - kRunFloorDistance iterations earlier, so usually in cache by now).
+        if (const uint64_t near = heap.run_ahead(kRunFloorDistance); near != BucketQueue::kNoKey) {
+          const LiveEdge& ne = st.edges[key_edge(near)];
+          if (alive(ne.cost)) {
+            st.prefetch_slot(ne.end[0]);
+            st.prefetch_slot(ne.end[1]);
+          }
+        }
+        // And kRunSumsDistance keys ahead, from those floors, what the ends' sums hang off (a
+        // record, or a leaf's index triple).
+        if (const uint64_t nearer = heap.run_ahead(kRunSumsDistance); nearer != BucketQueue::kNoKey) {
+          const LiveEdge& ne = st.edges[key_edge(nearer)];
+          if (alive(ne.cost)) {
+            st.prefetch_sums(ne.end[0], st.floors[ne.end[0]].record);
+            st.prefetch_sums(ne.end[1], st.floors[ne.end[1]].record);
+          }
+        }
         LiveEdge& le = st.edges[e];
         const float key = key_cost(top);
         if (!alive(le.cost) || key != le.queued) {  // dead, or superseded by a lower push
