@@ -564,6 +564,43 @@ TEST(MgfCompare, HospitalFcrMatchesThePathTracerPerSurface) {  // as the classro
 // −10.7%, orange_vinyl −7.5%, cushion_material −22.4%. fcr 2.9 s, path tracer 4.3 s wall, 5.0
 // CPU-s. ε is no fix: --error 3e-4 passes (ypine −4.4%, ceiling +4.5%, wall +4.4%, 5.9 CPU-s) but
 // --error 1e-4 fails again (ypine −12.9%, ceiling_white +8.2%), so 3e-4 would be a lucky point.
+// Diagnosed (issue 8; engineer office, at c998c10, load 2-8; against an 8192-spp reference, seed
+// 7, ypine ±0.35%, ceiling ±0.18%): fcr does converge in ε; two things made it look as if not.
+// (1) ceiling_white: ONE pixel (33, 1), on the ceiling 8 cm past the far edge of light2 (hung
+// 0.76 mm under it), whose footprint holds the bright rim the lamp's up sheet lights through the
+// gap (path tracer 0.82, 4× its neighbours). The gather's 4 samples per pixel hit or miss that rim:
+// at 3e-4 the pixel read 6.13, which alone is +2.1% on the 313-pixel mean; the other 312 pixels
+// were −1.8%. With --pixel-samples 64 the pixel is 0.58 and the ceiling converges monotonically:
+// −4.0 / −2.1 / −1.0% at ε 1e-3 / 3e-4 / 1e-4 (4 samples: +3.6 / +6.1 / +6.5%, +6.9% at 5e-5).
+// (2) ypine is the inner face of the desk's rear modesty panel (x = −2.118, facing +x), in the
+// knee hole under the desktop. Its means: gather, 64 samples: −17.6 / −11.8 / −10.5% (1e-3 / 3e-4
+// / 1e-4); 4 samples: −17.7 / −13.1 / −11.7 / −5.8% (… / 5e-5); flat: −23.0% / −4.9% / +2.0%
+// (1e-3 / 1e-4 / 5e-5). At HEAD even the gather improves with every ε step; 3e-4's −4.4% at
+// e1d42b2 predates the near-contact defaults. Where the light is lost, at the 53 pixel centres
+// on the panel against the path tracer there (512-2048 spp each, ±0.6-0.8% over the 53; tool not
+// committed), the panel's irradiance split into direct light (every other surface black: 21% of
+// its light; the desk lamp gives 2.5% of the whole) and the rest:
+//                                      total flat / gather   direct flat / gather   links
+//   ε 1e-3                               −26.5% / −17.6%                            72k
+//   ε 3e-4                               −11.8% / −13.3%       +51% / +6.9%         168k
+//   ε 1e-4                                −7.9% / −9.5%        +20% / +4.2%
+//   ε 3e-4, inexact_link_penalty 30       +0.2% / −7.6%        +33% / −8.3%         433k
+//   ε 1e-4, inexact_link_penalty 30       −4.7% / −11.0%       +18% / −8.0%         948k
+// So the panel's INDIRECT light is short at every ε (3e-4: flat −29%, gather −19%; 1e-4 with
+// penalty 30: −10.5% / −11.7%), and in the flat display the solver's too-bright direct light
+// hides part of it (its links average visibility over receivers wider than the knee hole's
+// shadow; the gather's per-pixel rays do not). With only the floor (or only the walls and the
+// ceiling) reflecting besides the panel the gather is −5.5% (−4.2%): the deficit is in the
+// higher orders, light that reaches the knee hole after two or more bounces, where a dark
+// receiver's share of ε is least (the panel is 0.05 against the walls' 0.32; ε bounds absolute
+// error). A larger inexact_link_penalty (the oracle's bound for cluster links) helps the flat
+// display but not the gather. Not the cause either: visibility noise (--rays 64: −16.1% at 1e-3,
+// −8.4% at 1e-4), the near-contact source split (reach 0: −21.2% at 1e-3), min element area 1e-6
+// (points, 3e-4: flat −15.0%), near-field point links off (flat −15.8%), the lamp imprint (off:
+// −7.4% at 1e-3, but wall +2.6%, ceiling +8.6%: the gap's light escapes), the gather drawing
+// cluster sources' visibility points by power instead of by area (−9.9% instead of −7.6%). The
+// gather re-evaluates the near cluster links with the centroid point law: 0.79-0.96 of the
+// solver's near-field value at the panel (another engineer's work in progress changes that).
 TEST(MgfCompare, OfficeFcrMatchesThePathTracerPerSurface) {
   REQUIRE_SHARED_MGF();
   Camera inside;
