@@ -578,23 +578,24 @@ TEST(MgfCompare, HospitalFcrMatchesThePathTracerPerSurface) {  // as the classro
 // (1e-3 / 1e-4 / 5e-5). At HEAD even the gather improves with every ε step; 3e-4's −4.4% at
 // e1d42b2 predates the near-contact defaults. Where the light is lost, at the 53 pixel centres
 // on the panel against the path tracer there (512-2048 spp each, ±0.6-0.8% over the 53; tool not
-// committed), the panel's irradiance split into direct light (every other surface black: 21% of
-// its light; the desk lamp gives 2.5% of the whole) and the rest:
-//                                      total flat / gather   direct flat / gather   links
-//   ε 1e-3                               −26.5% / −17.6%                            72k
-//   ε 3e-4                               −11.8% / −13.3%       +51% / +6.9%         168k
-//   ε 1e-4                                −7.9% / −9.5%        +20% / +4.2%
-//   ε 3e-4, inexact_link_penalty 30       +0.2% / −7.6%        +33% / −8.3%         433k
-//   ε 1e-4, inexact_link_penalty 30       −4.7% / −11.0%       +18% / −8.0%         948k
-// So the panel's INDIRECT light is short at every ε (3e-4: flat −29%, gather −19%; 1e-4 with
-// penalty 30: −10.5% / −11.7%), and in the flat display the solver's too-bright direct light
-// hides part of it (its links average visibility over receivers wider than the knee hole's
-// shadow; the gather's per-pixel rays do not). With only the floor (or only the walls and the
-// ceiling) reflecting besides the panel the gather is −5.5% (−4.2%): the deficit is in the
-// higher orders, light that reaches the knee hole after two or more bounces, where a dark
-// receiver's share of ε is least (the panel is 0.05 against the walls' 0.32; ε bounds absolute
-// error). A larger inexact_link_penalty (the oracle's bound for cluster links) helps the flat
-// display but not the gather. Not the cause either: visibility noise (--rays 64: −16.1% at 1e-3,
+// committed), split into direct light (the links whose source is a lamp, against the path tracer
+// with every other surface black: 21% of the panel's light; the desk lamp gives 2.5% of the whole)
+// and the rest:
+//                                   total flat / gather  direct flat / gather  indirect flat / gather  links
+//   ε 1e-3                            −26.5% / −17.6%       +6.3% / −1.5%        −35.2% / −21.9%      72k
+//   ε 3e-4                            −11.8% / −12.7%      +33%   / +0.8%        −23.7% / −16.3%     168k
+//   ε 1e-4                             −7.9% / −9.5%        +3.7% / −0.5%        −10.9% / −11.9%
+//   ε 3e-4, inexact_link_penalty 30    +0.2% / −7.6%       +50%   / +1.6%        −12.8% / −10.1%     433k
+//   ε 1e-4, inexact_link_penalty 30    −4.7% / −11.0%      +25%   / −10.8%       −12.4% / −11.0%     948k
+// So the panel's INDIRECT light is short in both displays, and from ε 1e-4 (3e-4 with the
+// penalty) on it stays about 11% short: that part does not converge. The flat display's better
+// totals are cancellation with lamp links that average their visibility over receivers wider than
+// the knee hole's shadow (+25..+50%); the gather's per-pixel rays get the direct light right.
+// Each reflector alone (the panel's direct light plus the floor only, or plus the walls and
+// ceiling only; those scenes refine differently) comes out −5.5% (−4.2%) in the gather, so the
+// missing light is mostly of higher orders. A larger inexact_link_penalty (the oracle's bound
+// for cluster links) helps the flat display's total only. Not the cause either:
+// visibility noise (--rays 64: −16.1% at 1e-3,
 // −8.4% at 1e-4), the near-contact source split (reach 0: −21.2% at 1e-3), min element area 1e-6
 // (points, 3e-4: flat −15.0%), near-field point links off (flat −15.8%), the lamp imprint (off:
 // −7.4% at 1e-3, but wall +2.6%, ceiling +8.6%: the gap's light escapes), the gather drawing
