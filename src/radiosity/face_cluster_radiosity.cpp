@@ -618,7 +618,9 @@ void FcrSolver::pull(double& reflected_power) {
                                 ambient[ch] * m.reflectance_area[ch];
         // No face receives more than bound_ (see there), so Σ ρA·bound_ caps what the
         // element reflects.
-        const float most = m.reflectance_area[ch] * bound_[ch];
+        // (A black cluster reflects nothing: 0, not 0 · ∞ = NaN where max ρ = 1 leaves bound_ infinite,
+        // which made the reflected power NaN and every solve run all max_iterations sweeps.)
+        const float most = m.reflectance_area[ch] > 0.0f ? m.reflectance_area[ch] * bound_[ch] : 0.0f;
         if (reflected > most) reflected = most, clamped = true;
         // M·Ẽ = Σ ρA n (n·Ẽ) counts a face turned away from Ẽ (n·Ẽ < 0) as if it reflected
         // toward Ẽ: two back-to-back faces give twice the front face's P⃗. No set of faces can
