@@ -529,6 +529,24 @@ TEST(MgfCompare, ClassroomFcrMatchesThePathTracerPerSurface) {
 // Enabled at 4d2c483 (lead) with the desk (creme_paint, bound 12%) and the floor (vloer, 8%) as
 // known errors: measured there (1024 spp) muur −1.4% (±1.16%), vloer −5.0% (±1.44%),
 // creme_paint −7.9% (±1.28%); plafond +7.4% (±3.26%) not judged.
+// Now at --error 2e-4 (render's default) with no known error (issue 8, engineer hospital, worktree
+// at c998c10 + f66cd3e, load 6-8). The desk and the floor were ε error: fcr converges upward in
+// ε, and the 1e-3 figures above were also measured against a 1024-spp reference that is itself
+// low on them. Against two 8192-spp references (seeds 7 and 13, which agree within 0.6% on every
+// judged surface), gather, this view, muur / vloer / plafond / creme_paint:
+//   --error 1e-3: −1.5/−2.0%, −2.6/−3.0%, +9.9/+10.5%, −12.4/−12.6%   (4.2 CPU-s, 122k links)
+//   --error 3e-4: +0.9/+0.4%, +0.0/−0.5%, +12.0/+12.6%, −4.8/−4.9%    (8.6 CPU-s, 307k links)
+//   --error 2e-4: +2.5/+2.0%, +2.4/+1.9%, +12.7/+13.3%, −2.0/−2.2%    (11.3 CPU-s, 413k links)
+//   --error 1e-4: +3.4/+2.9%, +3.1/+2.6%, +14.9/+15.5%, +1.7/+1.5%    (~25 CPU-s)
+// This test's 1024-spp reference (seed 1) against those: muur −0.2%, vloer +2.6%, plafond +1.2%,
+// creme_paint −4.6%; seeds 2 and 3 put creme_paint at −5.1% and +5.9%, vloer −0.2/+1.7%: four
+// times their reported ±1.3% (the waiting room's tiny ed 200000 lamps give the samples a heavy
+// tail that 1024 samples do not show in their variance). So a pass here needs fcr's own error
+// well inside 5%: through this test's reference 3e-4 gives +1.1/−2.6/−0.1% (creme_paint's −0.1%
+// is luck: −4.8% against the 8192-spp ones) and 2e-4 gives +2.7/−0.3/+2.8%, within 5% against
+// all three references. Left: plafond, +12..+15% against the 8192-spp references and rising as ε
+// falls (the 1 mm gap over the lamps, above), not judged here (±3.3% at 1024 spp), and the chair
+// backs (stoelleuningkleur, 43 px, ±1.8%), −9..−12% at 3e-4..1e-4.
 TEST(MgfCompare, HospitalFcrMatchesThePathTracerPerSurface) {  // as the classroom
   REQUIRE_SHARED_MGF();
   // hosp.mgf (the README's scene) with grey stand-ins for the ../Materials libraries it includes
@@ -544,10 +562,10 @@ TEST(MgfCompare, HospitalFcrMatchesThePathTracerPerSurface) {  // as the classro
   double fcr_seconds = 0, path_seconds = 0;
   const fs::path renders = hospital.parent_path() / "renders";  // scratch_dir() again would wipe the copy
   fs::create_directories(renders);
-  const auto surfaces = compare_fcr_with_path_tracer(hospital / "hosp.mgf", 48, 48, "--error 1e-3", 1024, renders,
+  const auto surfaces = compare_fcr_with_path_tracer(hospital / "hosp.mgf", 48, 48, "--error 2e-4", 1024, renders,
                                                      &fcr_seconds, &path_seconds, &inside);
   std::printf("hospital: fcr %.2f s, path tracer %.2f s (wall, whole command)\n", fcr_seconds, path_seconds);
-  expect_surfaces_within_5_percent("hospital", surfaces, 30, 2, {{"creme_paint", 0.12}, {"vloer", 0.08}});
+  expect_surfaces_within_5_percent("hospital", surfaces, 30, 2);
 }
 
 // The office (office3/office.mgf: 46k triangles, y up, 130 light patches), as the classroom but
