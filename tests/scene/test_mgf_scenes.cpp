@@ -620,6 +620,17 @@ TEST(MgfCompare, HospitalFcrMatchesThePathTracerPerSurface) {  // as the classro
 // cluster sources' visibility points by power instead of by area (−9.9% instead of −7.6%). The
 // gather re-evaluates the near cluster links with the centroid point law: 0.79-0.96 of the
 // solver's near-field value at the panel (another engineer's work in progress changes that).
+// Where the indirect light goes, at the same 53 points, 8192 cosine-distributed rays each: what the
+// panel would receive from the solution's own leaf radiosities, gathered exactly along the rays,
+// against the path tracer's radiance along the same rays (ε 3e-4 / 1e-4): −5.4% / −2.8% in all
+// (rug −9.0 / −6.6%, the desk's xpine −24.6 / −10.1%, zpine −12.2 / −7.7%, orange_vinyl −10.9 /
+// +1.1%; walls +0.2 / +0.6%, ceiling +2.9 / +4.3%, lamps exact), so the SOLUTION around the knee
+// hole converges; but the links deliver 6.2% / 7.7% less than that exact gather of their own
+// sources (gather 0.0474 / 0.0479 against 0.0505 / 0.0519): the TRANSFER into the panel loses light
+// and does not converge. By source material (a link's first face) at 1e-4: rug seen 0.0170,
+// linked 0.0156; xpine 0.0023 against 0.0010; orange_vinyl 0.0017 against 0.0012; walls 0.0148
+// against 0.0144. Not found yet: which transfer (the rug's planar links take a coarse source's
+// mean radiosity with the exact form factor and x's own rays; the pine's come through clusters).
 TEST(MgfCompare, OfficeFcrMatchesThePathTracerPerSurface) {
   REQUIRE_SHARED_MGF();
   Camera inside;
