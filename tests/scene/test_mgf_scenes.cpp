@@ -631,6 +631,15 @@ TEST(MgfCompare, HospitalFcrMatchesThePathTracerPerSurface) {  // as the classro
 // linked 0.0156; xpine 0.0023 against 0.0010; orange_vinyl 0.0017 against 0.0012; walls 0.0148
 // against 0.0144. Not found yet: which transfer (the rug's planar links take a coarse source's
 // mean radiosity with the exact form factor and x's own rays; the pine's come through clusters).
+// Per link at 3e-4 (each link's transfer integrated over its source's faces, 32-64 points, with
+// the leaves' radiosities and rays, against the gather's evaluation of it): the links from VOLUME
+// nodes (27 per point, the desk's parts around the knee hole: P⃗ cancels, so the point law sends
+// the panel about the isotropic remainder) bring 0.0019 of their 0.0036 (3.4% of the panel's
+// light lost); planar links 0.0312 of 0.0318 (a coarse source's mean radiosity: resolving it into
+// its leaves gives 0.0317); face clusters ±3%. Splitting near links' volume sources while bound ×
+// 64 > ε (tried, not committed: +1.6% links) moves that light into face-cluster links, whose
+// point law in the gather then brings 0.0048 of 0.0062: gather −12.7 → −9.3%, flat −11.7 → −8.3%
+// at 3e-4 (these point figures move ±2% between runs), but −17.6 → −16.3% / −26.5 → −30.0% at 1e-3.
 TEST(MgfCompare, OfficeFcrMatchesThePathTracerPerSurface) {
   REQUIRE_SHARED_MGF();
   Camera inside;
