@@ -67,10 +67,14 @@ struct alignas(32) LiveEdge {
 static_assert(sizeof(LiveEdge) == 32);
 
 // What a cost evaluation reads about a cluster, in one record (160 bytes: three cache lines,
-// fetched together) instead of seven arrays.
+// fetched together) instead of seven arrays. (Its perimeter is the slot's floor's.)
 struct alignas(32) SlotSums {
   ClusterQuadric quadric;
-  double perimeter;  // model units
+  // Two edges a third and two thirds down the cluster's adjacency list, as its last merge linked
+  // it (kInvalidIndex: the list is shorter): only prefetched, so the next walk of the list starts
+  // three chains of misses at once instead of one (between two merges of a cluster its list keeps
+  // the same edges in the same order: neighbours' merges relabel or kill edges in place).
+  uint32_t walk_hint[2];
 };
 static_assert(sizeof(SlotSums) == 160);
 
@@ -121,7 +125,6 @@ struct ClusterState {
   void leaf_sums(uint32_t t, SlotSums& out) const {
     out.quadric = ClusterQuadric::triangle(frame.to_model(mesh->corner(t, 0)), frame.to_model(mesh->corner(t, 1)),
                                            frame.to_model(mesh->corner(t, 2)));
-    out.perimeter = floors[t].perimeter;  // a triangle's slot keeps its own perimeter until it merges
   }
   // The sums of a live slot: its record, or its triangle's, computed into scratch.
   const SlotSums& sums(uint32_t slot, SlotSums& scratch) const { return sums(slot, floors[slot].record, scratch); }
@@ -240,10 +243,11 @@ float edge_cost_now(const ClusterState& st, const LiveEdge& e, double inverse_mo
   SlotSums scratch_a, scratch_b;
   const SlotSums& a = st.sums(s0, r0, scratch_a);
   const SlotSums& b = st.sums(s1, r1, scratch_b);
-  double rho = a.perimeter + b.perimeter - 2.0 * e.length;
+  const double pa = st.floors[s0].perimeter, pb = st.floors[s1].perimeter;
+  double rho = pa + pb - 2.0 * e.length;
   PlaneFit fit;
-  MergeCost c = merge_cost(a.quadric + b.quadric, rho, irregularity(a.perimeter, a.quadric.area),
-                           irregularity(b.perimeter, b.quadric.area), inverse_model_area, options, fit);
+  MergeCost c = merge_cost(a.quadric + b.quadric, rho, irregularity(pa, a.quadric.area),
+                           irregularity(pb, b.quadric.area), inverse_model_area, options, fit);
   return sanitize(c.total);
 }
 
@@ -300,8 +304,13 @@ void run_contraction(std::vector<Formation>& formed, uint32_t face_count, Cluste
   // triple (two dependent misses). Start the first round now and the leaves' corner positions
   // after the adjacency walk, so both are in cache by the time the sums are added.
   const uint32_t record_a0 = la.record, record_b0 = lb.record;
+  const double perimeter_a = la.perimeter, perimeter_b = lb.perimeter;
   st.prefetch_sums(sa, record_a0);
   st.prefetch_sums(sb, record_b0);
+  for (const uint32_t r : {record_a0, record_b0})
+    if (r != kInvalidIndex)
+      for (const uint32_t h : st.pool[r].walk_hint)
+        if (h != kInvalidIndex) prefetch(&st.edges[h]);
 
   // The two adjacency lists are linked through the edge records, so each step of a walk waits for
   // the previous edge's miss. Both lists are walked in one loop, a step of each per turn (two
@@ -365,7 +374,6 @@ void run_contraction(std::vector<Formation>& formed, uint32_t face_count, Cluste
   const uint32_t record_b = st.floors[sb].record;
   if (record != kInvalidIndex && record_b != kInvalidIndex) {
     st.pool[record].quadric += st.pool[record_b].quadric;
-    st.pool[record].perimeter = st.pool[record].perimeter + st.pool[record_b].perimeter;
     st.free_records.push_back(record_b);
   } else if (record != kInvalidIndex || record_b != kInvalidIndex) {
     const uint32_t leaf = record != kInvalidIndex ? sb : sa;
@@ -373,25 +381,27 @@ void run_contraction(std::vector<Formation>& formed, uint32_t face_count, Cluste
     SlotSums leaf_part;
     st.leaf_sums(leaf, leaf_part);
     st.pool[record].quadric += leaf_part.quadric;
-    st.pool[record].perimeter = st.pool[record].perimeter + leaf_part.perimeter;
   } else {
     record = st.new_record();
     SlotSums part_b;
     st.leaf_sums(sa, st.pool[record]);
     st.leaf_sums(sb, part_b);
     st.pool[record].quadric += part_b.quadric;
-    st.pool[record].perimeter = st.pool[record].perimeter + part_b.perimeter;
   }
   st.floors[sa].record = record;
   st.floors[sb].record = kInvalidIndex;
   SlotSums& a = st.pool[record];
-  a.perimeter = std::max(0.0, a.perimeter - 2.0 * shared);
+  // ρa + ρb − 2·shared (a + b == b + a exactly: the same whichever record took the sum).
+  const double perimeter = std::max(0.0, (perimeter_a + perimeter_b) - 2.0 * shared);
+  const size_t listed = around_a.size();
+  a.walk_hint[0] = (listed + 2) / 3 < listed ? around_a[(listed + 2) / 3].edge : kInvalidIndex;
+  a.walk_hint[1] = (2 * listed + 2) / 3 < listed ? around_a[(2 * listed + 2) / 3].edge : kInvalidIndex;
   st.floors[sa].area = a.quadric.area;
-  st.floors[sa].perimeter = a.perimeter;
+  st.floors[sa].perimeter = perimeter;
   const uint32_t node_a = la.node, node_b = lb.node;
   la.node = node;
   lb.node = kInvalidIndex;
-  formed.push_back(Formation{{node_a, node_b}, float(edge_cost), float(a.perimeter * frame.scale)});
+  formed.push_back(Formation{{node_a, node_b}, float(edge_cost), float(perimeter * frame.scale)});
   // A bound of λ_min of the merged cluster for the lower bounds; the plane, normal and frame of the node
   // wait for the parallel pass after contraction (node_geometry.h), off this sequential loop.
   st.floors[sa].fit_floor = float_below(min_eigenvalue_lower_bound(a.quadric));
@@ -399,12 +409,12 @@ void run_contraction(std::vector<Formation>& formed, uint32_t face_count, Cluste
   // New costs for every edge around the merged cluster: computed now, or (defer) only bounded
   // from below, the real cost waiting until the bound surfaces in the heap.
   const ClusterQuadric& qa = a.quadric;
-  const double gamma_a = irregularity(a.perimeter, qa.area);
+  const double gamma_a = irregularity(perimeter, qa.area);
   for (const Neighbour& nb : around_a) {
     const uint32_t g = nb.edge, x = nb.slot;
     LiveEdge& ge = st.edges[g];
     const SlotFloor& fx = st.floors[x];
-    double rho = a.perimeter + fx.perimeter - 2.0 * ge.length;
+    double rho = perimeter + fx.perimeter - 2.0 * ge.length;
     if (defer) {
       double bound = merge_cost_lower_bound(qa.area + fx.area, double(st.floors[sa].fit_floor) + double(fx.fit_floor),
                                             rho, gamma_a, irregularity(fx.perimeter, fx.area), inverse_model_area,
@@ -415,7 +425,7 @@ void run_contraction(std::vector<Formation>& formed, uint32_t face_count, Cluste
       SlotSums scratch;
       const SlotSums& sx = st.sums(x, scratch);
       PlaneFit fit;
-      MergeCost c = merge_cost(qa + sx.quadric, rho, gamma_a, irregularity(sx.perimeter, sx.quadric.area),
+      MergeCost c = merge_cost(qa + sx.quadric, rho, gamma_a, irregularity(fx.perimeter, sx.quadric.area),
                                inverse_model_area, options, fit);
       ++stats.cost_evaluations;
       on_new_cost(g, ge, sanitize(c.total), true);
