@@ -447,6 +447,26 @@ double expect_surfaces_within_5_percent(const char* scene, const std::vector<Sur
 // fcr 9.9 s, path tracer 3.9 s wall, 10.0 CPU-s. At --error 2e-4 blauwerlichtgrijs is −5.5%
 // (tafelbladwit +4.6%, 7.6 CPU-s): still outside. A second path-tracer seed moved every MgfCompare
 // surface mean by z = Δ/√(σ1² + σ2²) of RMS 1.03 over 36 surfaces (max 2.5): the errors are right.
+// Why fcr is a few % dark here (issue 8, engineer hospital; worktree c998c10 + f66cd3e, load 6-8,
+// through this view with the test's own pixel rule, --error 3e-4, against an 8192-spp reference,
+// seed 7, which a 4096-spp one, seed 1, matches within 1.1% on every judged surface). Not ε, not
+// visibility noise, not the display: every judged surface is −2..−4% and the flat display is as
+// dark (blauwerlichtgrijs −7.1%); --rays 64 changes nothing (−4.1/−3.8/−4.3/−2.8/−3.7%). It is the
+// near-contact splits of b06eac6 (FcrOptions::near_contact_*), wit / lichtgrijsgroenbruin /
+// blauwerlichtgrijs / tafelbladwit / lichtgrijsblauw / verluchtinggrijs, CPU-s of the command:
+//   defaults (source reach 1, min area 1e-7, imprint):  −3.8/−4.4/−4.1/−2.3/−3.2/−8.3%  (21.5 s, 993k links)
+//   --no-imprint-lamps:                                 −4.1/−4.0/−4.4/−3.6/−4.3/−14.6% (15.9 s)
+//   --near-contact-source-reach 0:                      −0.1/+0.3/−4.1/+1.0/−0.2/−5.0%  (11.0 s, 484k)
+//   source reach 0 and --no-imprint-lamps:              −0.7/+1.1/−2.4/+1.1/+0.9/−3.2%  (8.3 s, 408k)
+//   --near-contact-min-area 1e-6:                       −3.7/−2.6/−4.2/−2.1/−2.8/−8.4%  (13.9 s)
+//   --near-contact-min-area 1e-5:                       −0.4/−0.3/−2.4/+0.7/+0.7/−4.2%  (10.6 s, 522k)
+// so the light is lost where the source-end near-contact rule splits (by hand, source splits of
+// emitters only or of reflectors only each give about half of it), while the corridor needs that
+// rule at 1e-7: its vloer / achterwit at the defaults +3.3/−1.5%, min area 1e-6 +4.3/−1.0%, 1e-5
+// +6.1/−1.3%, reflector source splits off +26.9/+8.5% (4096-spp reference, seed 11). Not
+// understood yet, so no default changed. blauwerlichtgrijs stays a known error: it is −4.1%
+// (−3.0% against the 4096-spp one) but this test's 1024-spp reference is +2.3% high on it
+// (−6.3% here). At 4096 spp verluchtinggrijs (97 px, ±1.1%) would be judged, at −9.2%.
 TEST(MgfCompare, ClassroomFcrMatchesThePathTracerPerSurface) {
   REQUIRE_SHARED_MGF();
   double fcr_seconds = 0, path_seconds = 0;
