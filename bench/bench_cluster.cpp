@@ -55,6 +55,16 @@
 // the contraction's thread median 1.237 -> 1.161 CPU-s (min 1.173 -> 1.100), same hash; its
 // faults left the contraction's samples (274 -> 8 of ~2000), peak at the contraction's end
 // 281 -> 283-284 bytes/face (the look-ahead), overall peak 296 unchanged.
+// After ad7244c..ea640aa (prefaulting, run keys' floors and sums prefetched, float_below without
+// libm, working arrays populated on both cores, walk hints in the sums records), A/B against
+// c998c10 in a worktree, alternating, same window (load 8-11; /tmp/contract/ab_full.sh, medians):
+//   1M geodesic (4 pairs): contraction CPU-s 1.35 -> 1.22 on its own thread (1.25 process, the
+//     helper's page zeroing included); init 0.68 -> 0.66, boxes 0.99 -> 0.97 CPU-s;
+//   1.31M displaced (3 pairs): 1.74 -> 1.55 (1.70 process); init 0.86 -> 0.89, boxes 1.34 -> 1.32.
+// Hierarchy and node geometry hashes unchanged on both, peaks 296 / 294 bytes/face. As an idle
+// estimate for the 1M figure (parallel phases at half their CPU-s): 0.33 + 1.22 + 0.04 + 0.49 =
+// ~2.1 s, against ~2.25 s for c998c10 from the same window's figures: the 2 s goal is not yet
+// shown met, and wall under this load (7-10 s for both) cannot show it.
 #include <meshoptimizer.h>
 
 #include <algorithm>
