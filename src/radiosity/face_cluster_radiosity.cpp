@@ -280,7 +280,7 @@ class FcrSolver {
         d.action = Action::kDrop;
       } else if (self_link_power_bound(h_, s, estimate_[s], reflectance_of(s)) <= epsilon) {
         d.action = Action::kAccept;
-        d.link = c.prior != kInvalidIndex ? previous_[c.prior] : Link{s, s, LinkKind::kPoint, Vec3f::Zero(), 0.0f, 0.0f};
+        d.link = c.prior != kInvalidIndex ? previous_[c.prior] : Link{s, s, LinkKind::kPoint, false, Vec3f::Zero(), 0.0f, 0.0f};
       } else {
         d.action = Action::kSplitSelf;
       }
@@ -396,7 +396,7 @@ class FcrSolver {
     if (c.source != c.receiver) return accept(c, rays_cast);
     Decision d;
     d.action = Action::kAccept;
-    d.link = c.prior != kInvalidIndex ? previous_[c.prior] : Link{c.source, c.source, LinkKind::kPoint, Vec3f::Zero(), 0.0f, 0.0f};
+    d.link = c.prior != kInvalidIndex ? previous_[c.prior] : Link{c.source, c.source, LinkKind::kPoint, false, Vec3f::Zero(), 0.0f, 0.0f};
     return d;
   }
 

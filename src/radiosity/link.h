@@ -9,6 +9,8 @@
 //    toward d̂ = `vector` (unit, source → receiver), and Ẽ_r += gain · max(0, P⃗_s·d̂) · (−d̂) with
 //    gain = V/(π r² + A_s) (the on-axis disc form factor, which tends to the point law V/(π r²)
 //    far away and stays bounded when the centroids come close).
+//    Near point links from a face cluster (near_field) take `vector` and `gain` from their own
+//    visibility pairs instead (vector_transfer.h, PointLinkPairs); the same formula applies.
 #pragma once
 #include <cstdint>
 
@@ -22,9 +24,15 @@ struct Link {
   uint32_t source = kInvalidIndex;
   uint32_t receiver = kInvalidIndex;
   LinkKind kind = LinkKind::kPoint;
+  // A point link whose vector and gain are its visibility pairs' near-field transfer, not the
+  // centroid point law (make_link): the final gather then re-evaluates it with that transfer
+  // (render/final_gather.cpp), since the point law it would use misjudges exactly these links.
+  bool near_field = false;
   Vec3f vector = Vec3f::Zero();
   float gain = 0.0f;
   float visibility = 1.0f;  // unoccluded fraction of the visibility rays
 };
+// near_field sits in the padding after `kind`: millions of links, no byte more each.
+static_assert(sizeof(Link) == 32);
 
 }  // namespace facerad

@@ -135,6 +135,7 @@ Link make_link(const ElementHierarchy& h, uint32_t source, uint32_t receiver, fl
                !(receiver_planar && receiver_normal.dot(-w) <= 0)) {
       link.vector = w;
       link.gain = gain;
+      link.near_field = true;
     }
   }
   return link;

@@ -302,7 +302,8 @@ namespace {
 
 // Irradiance at x (normal n) from link's whole source if nothing blocked it; zero when the
 // source sends nothing toward x.
-Rgb unoccluded_transfer(const GatherContext& context, const Link& link, const Vec3f& x, const Vec3f& n) {
+Rgb unoccluded_transfer(const GatherContext& context, const Link& link, const Vec3f& x, const Vec3f& n,
+                        bool near_field_links) {
   const FcrResult& result = *context.result;
   const ElementHierarchy& h = result.hierarchy;
   const uint32_t s = link.source;
@@ -334,6 +335,18 @@ Rgb unoccluded_transfer(const GatherContext& context, const Link& link, const Ve
     const double form_factor = nd.dot(polygon_vector_form_factor(xd, polygon, count));
     if (!(form_factor > 0.0)) return Rgb::Zero();
     return radiosity * float(form_factor);
+  }
+  if (near_field_links && link.near_field) {
+    // The solver's near-field transfer (final_gather.h): direction ω̄ = link.vector, received
+    // with x's normal; gain / V is the pairs' transfer as if nothing blocked them, and x's own
+    // rays supply the visibility (traced_link_irradiance).
+    const float cos_receiver = -link.vector.dot(n);
+    if (!(cos_receiver > 0.0f) || !(link.visibility > 0.0f) || !(link.gain > 0.0f)) return Rgb::Zero();
+    const float gain = link.gain / link.visibility * cos_receiver;
+    const Rgb remainder = source_remainder_of(result, s);
+    Rgb transfer;
+    for (int ch = 0; ch < 3; ++ch) transfer[ch] = gain * cluster_intensity_pi(result.power[s][ch], link.vector, remainder[ch]);
+    return transfer;
   }
   const Vec3f d = x - h.centroid[s];
   const float r2 = d.squaredNorm();
@@ -465,7 +478,7 @@ Rgb traced_link_irradiance(const GatherContext& context, uint32_t link_index, co
   const Link& link = context.result->links[link_index];
   const uint32_t s = link.source;
   const Vec3f& x = from.position;
-  Rgb contribution = unoccluded_transfer(context, link, x, from.normal) / divisor;
+  Rgb contribution = unoccluded_transfer(context, link, x, from.normal, options.near_field_links) / divisor;
   if (!(contribution.maxCoeff() > 0.0f) || (options.trust_unoccluded_links && link.visibility >= 1.0f))
     return contribution;
   if (is_planar(h.kind[s])) {

@@ -19,6 +19,14 @@
 //    = max(0, P⃗_s·d̂) + R_s toward d̂ (source centroid → x, vector_transfer.h; R_s the source's
 //    isotropic remainder FcrResult::source_remainder, as the solver radiates it), received as
 //    I·max(0, −d̂·n)/(π r² + A_s), the solver's bounded point law.
+//  near-field kPoint links (Link::near_field: the solver took their direction ω̄ and gain from
+//    their own visibility pairs, vector_transfer.h, PointLinkPairs): the solver's transfer,
+//    I(ω̄)·max(0, −ω̄·n)·gain/V, unoccluded (gain/V: the pairs' gain holds their visibility V),
+//    then x's own rays. The centroid point law is what the pairs replace in the solver, since it
+//    misjudges clusters whose distance is comparable to their size, and it did so here too: the
+//    MGF corridor's pillar (rood) −10.0% through the gather, −1.6% flat, against the path tracer;
+//    the point law gave its pixels 54% of the near cluster links' light (lamps and walls beside
+//    it). GatherOptions::near_field_links = false keeps the point law (A/B).
 #pragma once
 #include <cstddef>
 #include <span>
@@ -47,6 +55,10 @@ struct GatherOptions {
   // folded into one vector irradiance per element (the solver's transfer and visibility, dotted
   // with the pixel's normal: no rays). 0 re-evaluates every link. See make_gather_context.
   float traced_share = 0.05f;
+  // Re-evaluate the solver's near-field point links (Link::near_field) with their own transfer
+  // instead of the centroid point law (see the header). false: the point law for every cluster
+  // source, as before (A/B).
+  bool near_field_links = true;
   // Russian roulette on the folded links (unbiased): a folded link of strength share σ is also
   // traced with probability σ / roulette_share, and then adds (traced − solver)/probability. The
   // folded light then converges to the per-pixel one with pixel samples, at ~(folded share /

@@ -666,8 +666,14 @@ TEST(MgfCompare, OfficeFcrMatchesThePathTracerPerSurface) {
   inside.eye = Vec3f(1.8f, 2.6f, 1.8f), inside.look_at = Vec3f(-1.0f, 2.0f, -1.0f), inside.up = Vec3f(0, 1, 0);
   inside.fov_y_deg = 70.0f;
   double fcr_seconds = 0, path_seconds = 0;
-  const auto surfaces = compare_fcr_with_path_tracer(shared_mgf() / "office3" / "office.mgf", 48, 48, "--error 1e-3",
-                                                     1024, scratch_dir(), &fcr_seconds, &path_seconds, &inside);
+  // 16 gather samples per pixel, not 4: ceiling_white's pixel (33, 1) holds the lamp's bright rim
+  // (path tracer 0.84), which 4 samples hit or miss (fcr 6.13: +7.9% on the 313-pixel mean). That
+  // hid the other pixels' −4.3% until the gather's near-field links (render/final_gather.h) made
+  // them −1.8%, and the mean +6.2%. With 16 samples, against a 4096-spp reference (seed 11):
+  // ceiling −5.4% before that change, −3.0% after; wall −1.8 / −1.0%, rug −2.5 / −3.9% (+0.4 CPU-s).
+  const auto surfaces = compare_fcr_with_path_tracer(shared_mgf() / "office3" / "office.mgf", 48, 48,
+                                                     "--error 1e-3 --pixel-samples 16", 1024, scratch_dir(),
+                                                     &fcr_seconds, &path_seconds, &inside);
   std::printf("office: fcr %.2f s, path tracer %.2f s (wall, whole command)\n", fcr_seconds, path_seconds);
   expect_surfaces_within_5_percent("office", surfaces, 30, 3, {{"ypine", 0.22}});
 }
@@ -728,13 +734,21 @@ TEST(MgfCompare, OfficeFcrMatchesThePathTracerPerSurface) {
 // (±0.33%), achterwit −4.0% (±0.22%), rood −19.7% (±0.58%) FAILS, plafond +18.8% (±2.00%,
 // spread ±32%) not judged (its 90 px are the bright spots' real variation, but its mean's own
 // error, 2%, is above the bar). fcr 2.2 s, path tracer 4.0 s wall, 4.7 CPU-s.
+// rood at render's defaults was dark through the gather only: −10.0% gather, −1.6% flat (HEAD
+// c998c10, against a 4096-spp reference, seed 11, the test's view): the gather re-evaluated the
+// solver's near-field point links by the centroid point law, which gave the pillar's pixels 54%
+// of those links' light (the lamp clusters and walls beside it). With their own transfer
+// (render/final_gather.h, Link::near_field), same reference: rood +2.0% (fcr --seed 2: +0.4%),
+// vloer +3.3 → +2.0%, achterwit −1.5 → −1.6%. Not robust in ε, so rood stays a known error, at
+// 10% instead of 15%: at --error 1.5e-4 / 3e-4 it is −7.3% / −8.3% (flat −8.7% at 3e-4), the
+// SOLUTION's own ε error on a dark (ρ 0.29) surface, which the gather now follows.
 TEST(MgfCompare, CorridorFcrMatchesThePathTracerPerSurface) {
   REQUIRE_SHARED_MGF();
   double fcr_seconds = 0, path_seconds = 0;
   const auto surfaces = compare_fcr_with_path_tracer(shared_mgf() / "corridor.mgf", 48, 48, "", 1024,
                                                      scratch_dir(), &fcr_seconds, &path_seconds);
   std::printf("corridor: fcr %.2f s, path tracer %.2f s (wall, whole command)\n", fcr_seconds, path_seconds);
-  expect_surfaces_within_5_percent("corridor", surfaces, 30, 3, {{"rood", 0.15}});
+  expect_surfaces_within_5_percent("corridor", surfaces, 30, 3, {{"rood", 0.10}});
 }
 
 // DISABLED, as the hospital: cube.mgf's lamp (two-sided) hangs 1 cm under the ceiling (z = 9.99),
