@@ -15,6 +15,8 @@
 #include <map>
 #include <string>
 
+#include <sys/resource.h>
+
 #include "cluster/face_clustering.h"
 #include "radiosity/face_cluster_radiosity.h"
 #include "scene/procedural_mesh.h"
@@ -28,9 +30,19 @@ using facerad::bench::lit_room;
 
 namespace {
 
+// CPU seconds (user + system) of this process, all threads: on the shared machine, where the
+// wall time of a solve moves with the load, its CPU time does not (much).
+double cpu_seconds() {
+  rusage u{};
+  getrusage(RUSAGE_SELF, &u);
+  return double(u.ru_utime.tv_sec + u.ru_stime.tv_sec) + 1e-6 * double(u.ru_utime.tv_usec + u.ru_stime.tv_usec);
+}
+
 struct Figures {
   double cluster_s = 0, solve_s = 0, refine_s = 0;
+  double solve_cpu_s = 0;  // user + system CPU seconds of the solve, all threads
   size_t triangles = 0, links = 0, elements = 0, rays = 0;
+  FcrVisibilityRays by_cause;
 };
 
 const char* kind_name(ElementKind k) {
@@ -109,14 +121,17 @@ Figures run(const Scene& scene, double error, bool census = false) {
   FcrOptions options;
   options.error = error;
   t.reset();
+  const double cpu0 = cpu_seconds();
   FcrResult r = solve_face_cluster_radiosity_detailed(scene, tree, rays, options);
   f.solve_s = t.seconds();
+  f.solve_cpu_s = cpu_seconds() - cpu0;
   const RadiositySolution& s = r.solution;
   for (const auto& [name, seconds] : s.stats.phase_seconds)
     if (name == "refine") f.refine_s = seconds;
   f.links = s.stats.links;
   f.elements = s.stats.elements;
   f.rays = s.stats.rays;
+  f.by_cause = r.visibility_rays;
   if (census) {
     for (const std::string& round : s.stats.rounds_json) std::printf("  %s\n", round.c_str());
     print_census(scene, r);
@@ -129,6 +144,9 @@ void print(const char* label, const Figures& f) {
               "%.2f M rays, %.2f M rays/s in refine\n",
               label, f.triangles, f.cluster_s, f.solve_s, f.refine_s, f.links, f.elements, f.rays / 1e6,
               f.refine_s > 0 ? f.rays / 1e6 / f.refine_s : 0.0);
+  std::printf("%-22s solve %.3f CPU-s\n", "", f.solve_cpu_s);
+  std::printf("%-22s rays by cause: links' own V %.2f M, near-contact probes not kept %.2f M, near-end tests %.2f M\n",
+              "", f.by_cause.link / 1e6, f.by_cause.probe / 1e6, f.by_cause.near_end / 1e6);
 }
 
 }  // namespace
@@ -152,6 +170,7 @@ int main(int argc, char** argv) {
   const Figures large = run(lit_room(big), error);
   print("lit room, big sphere", large);
   const double ratio = large.solve_s / small.solve_s;
+  std::printf("  solve CPU-s ratio big/30k = %.2f\n", large.solve_cpu_s / small.solve_cpu_s);
   std::printf("  solve time ratio big/30k = %.2f (goal <= 2): %s\n", ratio, ratio <= 2.0 ? "met" : "NOT met");
   return 0;
 }

@@ -34,6 +34,22 @@ constexpr int kMaxRaysPerLink = kMaxPointLinkPairs;
 constexpr float kNearOcclusionPenalty = 8.0f;
 // The near-contact probe's visibility sample stream, independent of the link's own (stream 0).
 constexpr uint64_t kNearProbeStream = 1;
+// A probe that finds every one of at least this many informative pairs open is kept as the
+// link's V (decide()), unless the link takes its transfer from its pairs (wants_pairs); any
+// other accepted probe is followed by a fresh sample. Why: the probe's V is biased where its rays
+// decided the outcome. It splits partly visible samples with a near blocker, so of a
+// near-contact link's samples the all-blocked ones (V = 0) are accepted out of proportion: with
+// the probe's V for every link, test_fcr_near_contact's lamp room (source reach 1, min area 1e-7)
+// had its floor −18.3% and walls −13.1%; +2.9%, +0.7% with a fresh V. An all-open sample is
+// accepted whatever the geometry, so keeping it biases a link of visibility V only by
+// P(all n open)·(1 − V) = Vⁿ(1 − V) ≤ nⁿ/(n+1)ⁿ⁺¹ of its unoccluded light, always upward: 2.2% at
+// n = 16, 8.2% at n = 4 (far links' rays_for). Measured on FcrCurvedReceiver's ring in a furnace
+// (penalty 8 / 64; at c998c10 mean −4.4 / −4.1%, worst face 15.7 / 13.1%): keeping every all-open
+// probe gave −3.6 / −2.0%, worst face 15.3 / 20.7%; n ≥ 16 −4.5 / −3.9%, 20.7 / 12.4%; n ≥ 16 and
+// not for near-field pair links (whose transfer, PointLinkPairs, is the same selected sample's:
+// the ring's view of itself past its ripples) −4.3 / −4.0%, 15.6 / 13.0%. Kept probes are most
+// probes (Cornell box: 4.19M rays at c998c10, which traced a second sample after each, 2.83M now).
+constexpr int kMinKeptProbePairs = 16;
 
 struct Candidate {
   uint32_t source, receiver;
@@ -205,12 +221,16 @@ class FcrSolver {
   // from the other point carry no light in any model, so they say nothing about occlusion and
   // are skipped (otherwise a curved cluster would count its own back as a blocker, on top of the
   // vector model's projected area).
+  // rays_cast: adds the segments traced; near_rays: the near-end tests.
   // near_blocked (optional): counts the blocked pairs whose blocker lies within
   // near_contact_receiver_reach × R_r of the receiver's point (visibility.h, blocked_near_end).
   // near_blocked_source (optional): the same at the source's end (near_contact_source_reach × R_s).
+  // Both are counted only when some pair is open: decide() splits on them only when 0 < V < 1,
+  // so a sample that came out all blocked would trace them for nothing.
   // pairs (optional): the pairs' kernel sums for the near-field point-link gain (make_link).
-  float visibility(uint32_t s, uint32_t r, int count, size_t& rays_cast, int* near_blocked = nullptr,
-                   int* near_blocked_source = nullptr, PointLinkPairs* pairs = nullptr, uint64_t stream = 0) const {
+  float visibility(uint32_t s, uint32_t r, int count, size_t& rays_cast, size_t& near_rays,
+                   int* near_blocked = nullptr, int* near_blocked_source = nullptr, PointLinkPairs* pairs = nullptr,
+                   uint64_t stream = 0) const {
     if (count <= 0) return 1.0f;
     std::array<SurfaceSample, kMaxRaysPerLink> a, b;
     Pcg32 rng(link_seed(s, r), stream);
@@ -219,6 +239,8 @@ class FcrSolver {
     sample_element_by_power(h_, estimate_, s, rng, std::span<SurfaceSample>(a.data(), count));
     sample(r, rng, std::span<SurfaceSample>(b.data(), count));
     int informative = 0, visible = 0;
+    std::array<uint8_t, kMaxRaysPerLink> blocked;  // the blocked pairs, for the near-end tests
+    int blocked_count = 0;
     const float sample_area = PointLinkPairs::regularization_area(h_.moments[s].area_m2, count);
     for (int i = 0; i < count; ++i) {
       const Vec3f d = b[i].position - a[i].position;
@@ -230,20 +252,25 @@ class FcrSolver {
       const bool open = segment_unoccluded(rays_, a[i], b[i]);
       if (pairs) pairs->add(a[i].position, a[i].normal, b[i].position, b[i].normal, open, sample_area);
       visible += open ? 1 : 0;
-      if (!open && near_blocked) {
-        ++rays_cast;
-        *near_blocked += blocked_near_end(rays_, a[i], b[i], near_reach_ * h_.bounding_radius[r]) ? 1 : 0;
-      }
-      if (!open && near_blocked_source) {
-        ++rays_cast;
-        *near_blocked_source += blocked_near_end(rays_, b[i], a[i], near_source_reach_ * h_.bounding_radius[s]) ? 1 : 0;
-      }
+      if (!open) blocked[blocked_count++] = uint8_t(i);
     }
     rays_cast += size_t(informative);
+    if (visible > 0)
+      for (int k = 0; k < blocked_count; ++k) {
+        const int i = blocked[k];
+        if (near_blocked) {
+          ++near_rays;
+          *near_blocked += blocked_near_end(rays_, a[i], b[i], near_reach_ * h_.bounding_radius[r]) ? 1 : 0;
+        }
+        if (near_blocked_source) {
+          ++near_rays;
+          *near_blocked_source += blocked_near_end(rays_, b[i], a[i], near_source_reach_ * h_.bounding_radius[s]) ? 1 : 0;
+        }
+      }
     return informative > 0 ? float(visible) / float(informative) : 1.0f;
   }
 
-  Decision accept(const Candidate& c, size_t& rays_cast) const {
+  Decision accept(const Candidate& c, FcrVisibilityRays& rays) const {
     Decision d;
     if (c.prior != kInvalidIndex) {
       d.action = Action::kAccept;
@@ -256,14 +283,14 @@ class FcrSolver {
     // coarse link with few rays is often V = 0 by chance).
     PointLinkPairs pairs;
     const bool near_field = wants_pairs(c.source, c.receiver);
-    const float v = visibility(c.source, c.receiver, rays_for(c.source, c.receiver), rays_cast, nullptr, nullptr,
-                               near_field ? &pairs : nullptr);
+    const float v = visibility(c.source, c.receiver, rays_for(c.source, c.receiver), rays.link, rays.near_end, nullptr,
+                               nullptr, near_field ? &pairs : nullptr);
     d.link = make_link(h_, c.source, c.receiver, v, near_field ? &pairs : nullptr);
     d.action = Action::kAccept;
     return d;
   }
 
-  Decision decide(const Candidate& c, float epsilon, size_t& rays_cast) const {
+  Decision decide(const Candidate& c, float epsilon, FcrVisibilityRays& rays) const {
     Decision d;
     const uint32_t s = c.source, r = c.receiver;
     // Faces on one hinge that cannot face each other across it exchange nothing, exactly, in this
@@ -333,23 +360,33 @@ class FcrSolver {
         const bool prior = c.prior != kInvalidIndex;
         const float known = prior ? previous_[c.prior].visibility : -1.0f;
         float v = known;
+        size_t probe_rays = 0;
+        PointLinkPairs pairs;
+        const bool near_field = !prior && wants_pairs(s, r);
         if (!prior || (known > 0.0f && known < 1.0f))
-          v = visibility(s, r, rays_for(s, r), rays_cast, split_r ? &near_blocked : nullptr,
-                         split_s ? &near_blocked_source : nullptr, nullptr, kNearProbeStream);
+          v = visibility(s, r, rays_for(s, r), probe_rays, rays.near_end, split_r ? &near_blocked : nullptr,
+                         split_s ? &near_blocked_source : nullptr, near_field ? &pairs : nullptr, kNearProbeStream);
         if (v > 0.0f && v < 1.0f && (near_blocked > 0 || near_blocked_source > 0)) {
+          rays.probe += probe_rays;
           d.action = near_blocked >= near_blocked_source ? Action::kSplitNearReceiver : Action::kSplitNearSource;
           return d;
         }
-        // The link takes its V from accept()'s own sample, not from this probe: the probe decided
-        // to stop here BECAUSE its few rays came out all blocked (or all open), so its V is biased
-        // toward 0 where the true V is small. test_fcr_near_contact's lamp room at source reach 1 and
-        // min area 1e-7: floor −18.3%, walls −13.1% with the probe's V; +2.9%, +0.7% with accept()'s.
-        return accept(c, rays_cast);
+        // The link's V: the probe's own sample when all of at least kMinKeptProbePairs informative
+        // pairs came out open, else accept()'s fresh one (stream 0). See kMinKeptProbePairs.
+        if (!prior && v == 1.0f && probe_rays >= size_t(kMinKeptProbePairs) && !near_field) {
+          rays.link += probe_rays;
+          d.link = make_link(h_, s, r, v, near_field ? &pairs : nullptr);
+          d.action = Action::kAccept;
+        } else {
+          rays.probe += probe_rays;
+          d = accept(c, rays);
+        }
+        return d;
       }
-      return accept(c, rays_cast);
+      return accept(c, rays);
     }
     const SplitChoice choice = choose_split(h_, s, r);
-    if (choice == SplitChoice::kNone) return accept(c, rays_cast);
+    if (choice == SplitChoice::kNone) return accept(c, rays);
     // No occlusion probe before splitting: with the few informative pairs a coarse, curved pair
     // has, V = 0 by chance is likely, and dropping such a link would lose all its children's
     // light. Occluded pairs are split until their bound is below ε and dropped only then.
@@ -368,6 +405,7 @@ class FcrSolver {
 
   struct RoundRecord {
     size_t links = 0, elements = 0, rays = 0, iterations = 0;
+    FcrVisibilityRays by_cause;  // rays, by what they were traced for
     double epsilon_w = 0, reflected_power = 0, refine_seconds = 0, solve_seconds = 0;
     bool refined = false;
     bool link_cap_hit = false;  // this round stopped splitting at link_cap_
@@ -392,8 +430,8 @@ class FcrSolver {
   // accept() for a candidate the oracle wanted split, at the link cap. A self-link is kept as
   // the dormant self-link the oracle keeps below ε (it carries nothing: a cluster's own exchange
   // is what the cap gives up).
-  Decision accept_at_cap(const Candidate& c, size_t& rays_cast) const {
-    if (c.source != c.receiver) return accept(c, rays_cast);
+  Decision accept_at_cap(const Candidate& c, FcrVisibilityRays& rays) const {
+    if (c.source != c.receiver) return accept(c, rays);
     Decision d;
     d.action = Action::kAccept;
     d.link = c.prior != kInvalidIndex ? previous_[c.prior] : Link{c.source, c.source, LinkKind::kPoint, false, Vec3f::Zero(), 0.0f, 0.0f};
@@ -449,6 +487,7 @@ class FcrSolver {
   std::vector<Rgb> ambient_, ambient_total_;
   std::vector<float> estimate_;
   size_t rays_total_ = 0;
+  FcrVisibilityRays rays_by_cause_;
   // What the sweeps, the final push and every display clamp a face's irradiance to (W/m²): twice
   // irradiance_bound(h_). Not the bound itself: in a furnace the exact irradiance IS the bound, and
   // the estimates of single elements scatter around it while their push–pull means stay exact (the
@@ -487,25 +526,25 @@ bool FcrSolver::refine(float epsilon, bool first, RoundRecord& record) {
   bool refined = false;
   while (!candidates.empty()) {
     decisions.resize(candidates.size());  // every entry is overwritten by decide()
-    tbb::combinable<size_t> rays_cast([] { return size_t(0); });
+    tbb::combinable<FcrVisibilityRays> rays_cast;
     tbb::parallel_for(tbb::blocked_range<size_t>(0, candidates.size(), 64), [&](const tbb::blocked_range<size_t>& range) {
-      size_t& local = rays_cast.local();
+      FcrVisibilityRays& local = rays_cast.local();
       for (size_t i = range.begin(); i != range.end(); ++i) decisions[i] = decide(candidates[i], epsilon, local);
     });
-    record.rays += rays_cast.combine([](size_t a, size_t b) { return a + b; });
+    rays_cast.combine_each([&](const FcrVisibilityRays& x) { record.by_cause += x; });
     if (would_exceed_link_cap(decisions, accepted.size())) {
       // The link cap (link_budget.h, refinement_link_cap): split nothing more this round, accept
       // every candidate as it is (a new one with its visibility; an old one as it was).
       record.link_cap_hit = true;
-      tbb::combinable<size_t> cap_rays([] { return size_t(0); });
+      tbb::combinable<FcrVisibilityRays> cap_rays;
       tbb::parallel_for(tbb::blocked_range<size_t>(0, candidates.size(), 64), [&](const tbb::blocked_range<size_t>& range) {
-        size_t& local = cap_rays.local();
+        FcrVisibilityRays& local = cap_rays.local();
         for (size_t i = range.begin(); i != range.end(); ++i) {
           const Action a = decisions[i].action;
           if (a != Action::kAccept && a != Action::kDrop) decisions[i] = accept_at_cap(candidates[i], local);
         }
       });
-      record.rays += cap_rays.combine([](size_t a, size_t b) { return a + b; });
+      cap_rays.combine_each([&](const FcrVisibilityRays& x) { record.by_cause += x; });
     }
     // Serial, in candidate order: element ids (and so the per-link seeds) are reproducible.
     next.clear();
@@ -527,7 +566,7 @@ bool FcrSolver::refine(float epsilon, bool first, RoundRecord& record) {
           const bool near_source = d.action == Action::kSplitNearSource;
           const uint32_t e = d.action == Action::kSplitReceiver || near ? c.receiver : c.source;
           if (!h_.materialize_children(e, near || near_source)) {  // cannot happen (the oracle checked), but never lose the link
-            Decision a = accept(c, record.rays);
+            Decision a = accept(c, record.by_cause);
             if (a.action == Action::kAccept) accepted.push_back(a.link);
             break;
           }
@@ -561,6 +600,7 @@ bool FcrSolver::refine(float epsilon, bool first, RoundRecord& record) {
     (carries ? links_ : dormant_).push_back(link);
   }
   previous_.clear();
+  record.rays = record.by_cause.total();
   receiver_starts_.clear();
   for (size_t i = 0; i < links_.size(); ++i)
     if (i == 0 || links_[i].receiver != links_[i - 1].receiver) receiver_starts_.push_back(uint32_t(i));
@@ -817,15 +857,16 @@ void FcrSolver::final_push(RadiositySolution& solution) const {
 }
 
 std::string round_json(size_t round, const char* phase_name, const FcrSolver* /*unused*/, double epsilon_w,
-                       size_t links, size_t elements, size_t rays, size_t iterations, double reflected,
+                       size_t links, size_t elements, const FcrVisibilityRays& rays, size_t iterations, double reflected,
                        double refine_s, double solve_s, bool refined, bool link_cap_hit) {
-  char buffer[512];
+  char buffer[640];
   std::snprintf(buffer, sizeof buffer,
                 "{\"round\": %zu, \"phase\": \"%s\", \"epsilon_w\": %.6g, \"links\": %zu, \"elements\": %zu, "
-                "\"rays\": %zu, \"iterations\": %zu, \"reflected_power\": %.8g, \"refine_seconds\": %.6f, "
+                "\"rays\": %zu, \"rays_link\": %zu, \"rays_probe\": %zu, \"rays_near_end\": %zu, \"iterations\": %zu, "
+                "\"reflected_power\": %.8g, \"refine_seconds\": %.6f, "
                 "\"solve_seconds\": %.6f, \"refined\": %s, \"link_cap_hit\": %s}",
-                round, phase_name, epsilon_w, links, elements, rays, iterations, reflected, refine_s, solve_s,
-                refined ? "true" : "false", link_cap_hit ? "true" : "false");
+                round, phase_name, epsilon_w, links, elements, rays.total(), rays.link, rays.probe, rays.near_end,
+                iterations, reflected, refine_s, solve_s, refined ? "true" : "false", link_cap_hit ? "true" : "false");
   return buffer;
 }
 
@@ -860,12 +901,13 @@ FcrResult FcrSolver::run() {
       record.refine_seconds = t_refine.seconds();
       refine_seconds += record.refine_seconds;
       rays_total_ += record.rays;
+      rays_by_cause_ += record.by_cause;
       Timer t_solve;
       if (refined || round == 0) record.iterations = solve(reflected);
       record.solve_seconds = t_solve.seconds();
       solve_seconds += record.solve_seconds;
       stats.rounds_json.push_back(round_json(size_t(round), "round", this, epsilon, links_.size(),
-                                             h_.element_count(), record.rays, record.iterations, reflected,
+                                             h_.element_count(), record.by_cause, record.iterations, reflected,
                                              record.refine_seconds, record.solve_seconds, refined,
                                              record.link_cap_hit));
       log_verbose(stats.rounds_json.back());
@@ -901,6 +943,7 @@ FcrResult FcrSolver::run() {
   stats.phase_seconds.push_back({"solve", solve_seconds});
   stats.phase_seconds.push_back({"push", push_seconds});
 
+  result.visibility_rays = rays_by_cause_;
   result.links = links_;
   result.irradiance = total_;
   result.front_irradiance = front_total_;

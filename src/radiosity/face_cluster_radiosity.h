@@ -161,8 +161,22 @@ Rgb irradiance_bound(const ElementHierarchy& h);
 
 // Everything the solver built, for tests and diagnostics. `hierarchy` points into the scene and
 // the tree, which must outlive it.
+// The refinement's visibility rays by what they were traced for; total() is stats.rays.
+struct FcrVisibilityRays {
+  size_t link = 0;      // samples that became an accepted link's V (in the round that accepted it)
+  size_t probe = 0;     // near-contact probes whose sample was not kept as a V (decide(): the link split,
+                        // the probe re-examined an earlier round's link, or accept() drew a fresh sample)
+  size_t near_end = 0;  // the probes' near-end tests of their blocked pairs (visibility.h, blocked_near_end)
+  size_t total() const { return link + probe + near_end; }
+  FcrVisibilityRays& operator+=(const FcrVisibilityRays& o) {
+    link += o.link, probe += o.probe, near_end += o.near_end;
+    return *this;
+  }
+};
+
 struct FcrResult {
   RadiositySolution solution;
+  FcrVisibilityRays visibility_rays;  // solution.stats.rays by cause
   ElementHierarchy hierarchy;
   std::vector<Link> links;          // the final links, sorted by receiver
   std::vector<ChannelVectors> irradiance;  // per element: total (pushed) Ẽ at the end
