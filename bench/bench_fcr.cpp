@@ -9,6 +9,16 @@
 // and source (volume, cluster, triangle, sub-triangle) and by the part of the scene the receiver
 // lies in (the object of its first face), and the elements materialised per kind and depth. A
 // solution that is sub-linear in the input keeps these flat as an object's tessellation grows.
+//
+// Each scene also prints its solve's CPU seconds (all threads; on the shared machine the wall
+// time moves with the load, 1.3-3.6 for the same ratio in one window), the solver's phases (wall)
+// and its rays by cause (FcrResult::visibility_rays). Measured at f2cbffe against c998c10
+// (worktrees, interleaved, load 5-17, medians of 3), solve CPU-s: Cornell 0.736 -> 0.608 (4.19M
+// -> 2.83M rays), lit room 30k 2.70 -> 2.34 (12.83M -> 7.75M), 1M 5.90 -> 5.16 (12.92M -> 7.84M);
+// ratio 1M/30k 2.11 -> 2.20. The ratio rises as rays fall: the 1M room's extra is not its rays'
+// number but the element hierarchy over 1M faces (phase "hierarchy" 1.58 s vs 0.04 s wall, load
+// ~6) and each ray's cost in the bigger BVH (1.47 vs 2.55 M rays/s wall in refine), so with
+// R rays the ratio is (H₁ + c₁R)/(H₀ + c₀R): toward c₁/c₀ ≈ 1.7 for many rays, toward H₁/H₀ for few.
 #include <array>
 #include <cstdio>
 #include <cstdlib>
@@ -43,6 +53,7 @@ struct Figures {
   double solve_cpu_s = 0;  // user + system CPU seconds of the solve, all threads
   size_t triangles = 0, links = 0, elements = 0, rays = 0;
   FcrVisibilityRays by_cause;
+  std::vector<std::pair<std::string, double>> phases;  // the solver's phase wall seconds
 };
 
 const char* kind_name(ElementKind k) {
@@ -132,6 +143,7 @@ Figures run(const Scene& scene, double error, bool census = false) {
   f.elements = s.stats.elements;
   f.rays = s.stats.rays;
   f.by_cause = r.visibility_rays;
+  f.phases = s.stats.phase_seconds;
   if (census) {
     for (const std::string& round : s.stats.rounds_json) std::printf("  %s\n", round.c_str());
     print_census(scene, r);
@@ -144,7 +156,9 @@ void print(const char* label, const Figures& f) {
               "%.2f M rays, %.2f M rays/s in refine\n",
               label, f.triangles, f.cluster_s, f.solve_s, f.refine_s, f.links, f.elements, f.rays / 1e6,
               f.refine_s > 0 ? f.rays / 1e6 / f.refine_s : 0.0);
-  std::printf("%-22s solve %.3f CPU-s\n", "", f.solve_cpu_s);
+  std::printf("%-22s solve %.3f CPU-s; phases (wall):", "", f.solve_cpu_s);
+  for (const auto& [name, seconds] : f.phases) std::printf(" %s %.3f s", name.c_str(), seconds);
+  std::printf("\n");
   std::printf("%-22s rays by cause: links' own V %.2f M, near-contact probes not kept %.2f M, near-end tests %.2f M\n",
               "", f.by_cause.link / 1e6, f.by_cause.probe / 1e6, f.by_cause.near_end / 1e6);
 }
