@@ -1,8 +1,11 @@
 #include "radiosity/element_hierarchy.h"
 
+#include <sys/mman.h>
+#include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
+#include <cstdint>
 #include <cmath>
 #include <numeric>
 #include <stdexcept>
@@ -96,6 +99,22 @@ struct VolumeNode {
   Vec3f centroid = Vec3f::Zero();
   float radius = 0;
 };
+
+// Sizes a large per-node array, asking the kernel for transparent huge pages first (Linux,
+// THP in "madvise" mode as on the team's machine): over 1M faces the cluster arrays are ~230 MB,
+// and zero-filling them in 4 KiB pages cost more CPU in page faults than the bottom-up pass
+// itself (issue 4). The array's contents and type are unchanged; only its backing pages differ.
+template <class T>
+void resize_on_huge_pages(std::vector<T>& v, size_t n) {
+  v.reserve(n);
+#ifdef MADV_HUGEPAGE
+  constexpr uintptr_t kHuge = uintptr_t(2) << 20;
+  const uintptr_t begin = (reinterpret_cast<uintptr_t>(v.data()) + kHuge - 1) & ~(kHuge - 1);
+  const uintptr_t end = (reinterpret_cast<uintptr_t>(v.data() + n)) & ~(kHuge - 1);
+  if (end > begin) madvise(reinterpret_cast<void*>(begin), end - begin, MADV_HUGEPAGE);  // a hint: failure is harmless
+#endif
+  v.resize(n);
+}
 
 }  // namespace
 
@@ -255,10 +274,10 @@ ElementHierarchy build_element_hierarchy(const Scene& scene, const ClusterTree& 
   // Bottom-up moments of the internal cluster nodes: children are formed before their parents.
   const size_t n_nodes = tree.node_count();
   const size_t n_internal = n_nodes > nf ? n_nodes - nf : 0;
-  h.cluster_moments.resize(n_internal);
-  h.cluster_cone.resize(n_internal);
-  h.cluster_radius.resize(n_internal);
-  h.cluster_centroid.resize(n_internal);
+  resize_on_huge_pages(h.cluster_moments, n_internal);
+  resize_on_huge_pages(h.cluster_cone, n_internal);
+  resize_on_huge_pages(h.cluster_radius, n_internal);
+  resize_on_huge_pages(h.cluster_centroid, n_internal);
   auto node_summary = [&](uint32_t k, ElementMoments& m, NormalCone& cone, Vec3f& c, float& r) {
     if (k < nf) {
       const auto t = mesh_triangle(mesh, k);
@@ -274,7 +293,34 @@ ElementHierarchy build_element_hierarchy(const Scene& scene, const ClusterTree& 
       r = h.cluster_radius[i];
     }
   };
+  // A node's summary reads only its two children's, so the nodes of one height (1 + the larger
+  // height of the children; faces are 0) are independent: the pass runs height by height, each
+  // in parallel. Every node still sums its children in the same order as the serial formation-
+  // order pass did, so the moments are bit-identical to it; only the schedule changes (issue 4:
+  // over 1M faces, 32 levels, all but ~1k nodes in levels of >= 512; the pass is ~0.4 CPU-s
+  // either way, so this helps the wall time only when a second core is free).
+  std::vector<uint32_t> height(n_internal);
+  uint32_t max_height = 0;
   for (size_t i = 0; i < n_internal; ++i) {
+    const uint32_t k = uint32_t(nf + i);
+    uint32_t hk = 0;
+    for (uint32_t child : tree.children[k]) {
+      if (child >= k) throw std::logic_error("cluster tree: a child is formed after its parent");
+      hk = std::max(hk, child < nf ? 0u : height[child - nf]);
+    }
+    height[i] = hk + 1;
+    max_height = std::max(max_height, hk + 1);
+  }
+  // Counting sort of the internal nodes by height: level_begin[l] .. level_begin[l + 1] in by_level.
+  std::vector<uint32_t> level_begin(size_t(max_height) + 2, 0);
+  for (size_t i = 0; i < n_internal; ++i) ++level_begin[height[i] + 1];
+  std::partial_sum(level_begin.begin(), level_begin.end(), level_begin.begin());
+  std::vector<uint32_t> by_level(n_internal);
+  {
+    std::vector<uint32_t> next(level_begin.begin(), level_begin.end() - 1);
+    for (size_t i = 0; i < n_internal; ++i) by_level[next[height[i]]++] = uint32_t(i);
+  }
+  auto summarise_internal = [&](uint32_t i) {
     const uint32_t k = uint32_t(nf + i);
     const auto kids = tree.children[k];
     ElementMoments m;
@@ -282,7 +328,6 @@ ElementHierarchy build_element_hierarchy(const Scene& scene, const ClusterTree& 
     Vec3f cc[2];
     float rr[2];
     for (int j = 0; j < 2; ++j) {
-      if (kids[j] >= k) throw std::logic_error("cluster tree: a child is formed after its parent");
       ElementMoments cm;
       NormalCone ccone;
       node_summary(kids[j], cm, ccone, cc[j], rr[j]);
@@ -294,6 +339,19 @@ ElementHierarchy build_element_hierarchy(const Scene& scene, const ClusterTree& 
     h.cluster_cone[i] = cone;
     h.cluster_centroid[i] = c;
     h.cluster_radius[i] = std::max((c - cc[0]).norm() + rr[0], (c - cc[1]).norm() + rr[1]);
+  };
+  // Levels of a few nodes (the top of a tree, or a long chain) run serially: a parallel_for per
+  // level costs more than their work.
+  constexpr uint32_t kParallelLevel = 512;
+  for (uint32_t l = 1; l <= max_height; ++l) {
+    const uint32_t lo = level_begin[l], hi = level_begin[l + 1];
+    if (hi - lo < kParallelLevel) {
+      for (uint32_t q = lo; q < hi; ++q) summarise_internal(by_level[q]);
+    } else {
+      tbb::parallel_for(tbb::blocked_range<uint32_t>(lo, hi, 256), [&](const tbb::blocked_range<uint32_t>& r) {
+        for (uint32_t q = r.begin(); q < r.end(); ++q) summarise_internal(by_level[q]);
+      });
+    }
   }
 
   // Volume BVH over the roots; its leaf order lays out face_order.
