@@ -467,6 +467,28 @@ double expect_surfaces_within_5_percent(const char* scene, const std::vector<Sur
 // understood yet, so no default changed. blauwerlichtgrijs stays a known error: it is −4.1%
 // (−3.0% against the 4096-spp one) but this test's 1024-spp reference is +2.3% high on it
 // (−6.3% here). At 4096 spp verluchtinggrijs (97 px, ±1.1%) would be judged, at −9.2%.
+// Where the light goes (issue 8, engineer classroom; libs of c998c10 + f66cd3e, --error 3e-4, the
+// solver's final links and per-triangle B, tool /tmp/classroom/tool/matpower.cpp): what the lamp and
+// housing links deliver to every other surface, Σ A·max(0, n·Ẽ_link), against an independent
+// Monte Carlo escape (4e5 cosine rays from the lamp / housing faces, weighted by each run's own B·A,
+// a ray escapes if its first hit is neither; ±0.08%):
+//                      housing: delivered / MC        lamps: delivered / MC
+//   defaults:          2.348 / 2.381 W  −1.4%          3.156 / 3.219 W  −1.9%
+//   source reach 0:    2.465 / 2.382 W  +3.5%          3.191 / 3.220 W  −0.9%
+// and the room's B·A at the defaults against reach 0: wit / lichtgrijsblauw −2.0%, lgg-bruin −3.0%.
+// The housing's and lamps' own B·A agree within 0.1% between the two, so the source splits do not
+// lose light inside the trough: they take the housing's escape from 3.5% too much to 1.4% too little
+// (the Monte Carlo spreads each triangle's B evenly, so it overstates the escape where the spot over
+// the lamp, which the lamp hides, is brighter), and the lamps' direct light from −0.9% to −1.9%.
+// Reach 0 is near the path tracer partly by the housing's +3.5%; about 2% of the defaults'
+// −3..−4% is not in these links (the room's own interreflection, or the display).
+// In the same room without furniture (a by-hand cut, 2048-spp path tracer) the defaults are
+// −1.6/−1.1/−1.0% (wit/lgg-bruin/lichtgrijsblauw), reach 0 +1.4/+1.8/+3.5%. There the source
+// splits also light the inside of the housings' 2 mm double walls (their twin faces): 1.81 W of the
+// 19.2 W reflected (0.02 W at reach 0), seeded by links with no informative visibility pair, which
+// get V = 1, and kept up by the twin-to-twin near links. V = 0 for those pairs ends it (0.006 W,
+// classroom links 993k → 770k) but moves no judged surface by more than 1.5% and fails
+// FcrCurvedReceiver.RingInFurnace (worst face 22.8% > 20%), so it is not in.
 TEST(MgfCompare, ClassroomFcrMatchesThePathTracerPerSurface) {
   REQUIRE_SHARED_MGF();
   double fcr_seconds = 0, path_seconds = 0;
