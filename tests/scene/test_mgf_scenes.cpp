@@ -682,6 +682,34 @@ TEST(MgfCompare, HospitalFcrMatchesThePathTracerPerSurface) {  // as the classro
 // 64 > ε (tried, not committed: +1.6% links) moves that light into face-cluster links, whose
 // point law in the gather then brings 0.0048 of 0.0062: gather −12.7 → −9.3%, flat −11.7 → −8.3%
 // at 3e-4 (these point figures move ±2% between runs), but −17.6 → −16.3% / −26.5 → −30.0% at 1e-3.
+// Which bound lets those links through (engineer office2, HEAD 6d57dc6, load ~8; the tool above
+// extended with each link's oracle bound and its source's vector deficit; 56 pixel centres on the
+// panel, path tracer 256 spp each, so the A/B below shares one reference). link_power_bound takes
+// B̂_s from the node's reflected power (its children's area mean; at the frontier Eᵉ + ρ(|Ẽ| + R),
+// no flatness), counts every face as facing (A_up), ×8 for an inexact link, against the absolute
+// ε: an upper bound of what the link carries, so each link's loss is within ε; the panel is dark,
+// so many such losses of one sign are 10-20% of it. The volume-node links that lose the most pass
+// with bound ×8 in (ε/2, ε] (at 3e-4, at c998c10: 2.3 links per point bringing 0.0007 of the 0.0018 their
+// faces send there), and they are not N's cancellation: the directional deficit of the vector
+// model, 1 − (max(0, N·ω) + (A − |N|)/4) / ½(N·ω + sqrt(A ωᵀMω)) (Cauchy–Schwarz bound of what the
+// faces facing ω send), is below 0.2 for them, and splitting sources whose deficit exceeds 1/2
+// changed 0.7% of the links and ypine's flat
+// display by +0.5% (c998c10, 3e-4). They are volume nodes whose bounding spheres
+// overlap the receiver's (spread π), e.g. (c998c10) rug and desk parts (R 1.59 m) into desk parts (R 1.54 m)
+// 0.86 m apart, which bring a panel point 0.0005 of the 0.0044 the source's faces send it: the
+// centroid direction and distance say nothing about a face turned across them. Splitting such
+// pairs (a kVolume end, d < R_s + R_r) while bound × P > ε (tool, ypine flat / gather):
+//   ε 3e-4   P 0 −15.8 / −17.2%   P 8 −16.5 / −12.7% (+5% links)   P 64 −6.9 / −7.4% (+19%)
+//   ε 1e-3   P 0 −30.5 / −20.9%   P 8 −24.4 / −15.5% (+9%)         P 64 −22.7 / −16.3% (+32%)
+//   ε 1e-4   P 0 −14.2 / −12.4%                                    P 64 −8.8 / −11.8% (+11%)
+// The Cornell box never meets the rule (117025 links, 2832763 rays at P 0, 8 and 64). But this
+// test and its neighbours, P 0 → 8 → 64: ypine −16.9 → −8.6 → −14.5%, ceiling_white −3.2 → −7.5 →
+// −6.1% (fails), corridor rood +1.1 → +10.6 → +11.9% (fails its 10%), hospital vloer −2.4 → −6.9
+// → −8.6%, classroom tafelbladwit −3.6 → −4.3 → −5.1%. The ceiling shows why (tool, 1e-3, P 8):
+// the splits move its light from planar links (983 → 561 per point) into volume-node near links
+// (their faces send it 0.0045 → 0.0114), which bring it 0.0102 flat, 0.0073 gather: such a link
+// loses light wherever it lands, and refining only moves the loss. Not committed; what is left is
+// a near transfer of its own for volume-node links (as near cluster links have, their pairs).
 TEST(MgfCompare, OfficeFcrMatchesThePathTracerPerSurface) {
   REQUIRE_SHARED_MGF();
   Camera inside;
