@@ -482,6 +482,10 @@ double expect_surfaces_within_5_percent(const char* scene, const std::vector<Sur
 // the lamp, which the lamp hides, is brighter), and the lamps' direct light from −0.9% to −1.9%.
 // Reach 0 is near the path tracer partly by the housing's +3.5%; about 2% of the defaults'
 // −3..−4% is not in these links (the room's own interreflection, or the display).
+// The lamps' −1.9% is in the links' V (their B is uniform): the same links with V re-drawn from
+// 128 area-uniform pairs deliver 3.124 W (defaults) / 3.174 W (reach 0), with the pairs weighted
+// by the kernel cos·cos/r² 3.180 / 3.167 W: once the splits resolve the trough, the uniform-pair V
+// undercounts the open, near-normal pairs that carry most of a link's light (−1.8% here).
 // In the same room without furniture (a by-hand cut, 2048-spp path tracer) the defaults are
 // −1.6/−1.1/−1.0% (wit/lgg-bruin/lichtgrijsblauw), reach 0 +1.4/+1.8/+3.5%. There the source
 // splits also light the inside of the housings' 2 mm double walls (their twin faces): 1.81 W of the
