@@ -55,16 +55,28 @@ SurfaceSample make_sample(const TriangleMesh& mesh, uint32_t t, float u1, float 
 // including triangles[k], from area_before): the first triangle whose cumulative area exceeds the
 // target, and the position of the target inside it reused as that triangle's own u1, so the
 // sample stays uniform over the whole set.
-SurfaceSample sample_by_cumulative_area(const TriangleMesh& mesh, std::span<const uint32_t> triangles,
-                                        std::span<const double> cumulative_area, double area_before, double u1,
-                                        float u2) {
+// The triangle slot and its own u1 for sample_by_cumulative_area (below), without touching the
+// mesh, so that a caller can fetch the chosen triangles' corners for several samples at once.
+struct AreaSlot {
+  size_t k;
+  float local;
+};
+AreaSlot locate_by_cumulative_area(size_t triangle_count, std::span<const double> cumulative_area,
+                                   double area_before, double u1) {
   const double target = area_before + u1 * (cumulative_area.back() - area_before);
   size_t k = size_t(std::upper_bound(cumulative_area.begin(), cumulative_area.end(), target) - cumulative_area.begin());
-  k = std::min(k, triangles.size() - 1);
+  k = std::min(k, triangle_count - 1);
   const double start = k == 0 ? area_before : cumulative_area[k - 1];
   const double width = cumulative_area[k] - start;
   const float local = width > 0.0 ? float(std::clamp((target - start) / width, 0.0, 1.0)) : 0.5f;
-  return make_sample(mesh, triangles[k], std::min(local, 0x1.fffffep-1f), u2);
+  return {k, std::min(local, 0x1.fffffep-1f)};
+}
+
+SurfaceSample sample_by_cumulative_area(const TriangleMesh& mesh, std::span<const uint32_t> triangles,
+                                        std::span<const double> cumulative_area, double area_before, double u1,
+                                        float u2) {
+  const AreaSlot s = locate_by_cumulative_area(triangles.size(), cumulative_area, area_before, u1);
+  return make_sample(mesh, triangles[s.k], s.local, u2);
 }
 
 }  // namespace
@@ -111,6 +123,21 @@ void sample_element_by_power(const ElementHierarchy& h, std::span<const float> r
                              std::span<SurfaceSample> out) {
   if (out.empty()) return;
   StratifiedPattern pattern(uint32_t(out.size()), rng);
+  // Samples on unsplit clusters are made in batches: first every one's triangle (a binary search
+  // of the area prefix), prefetching its corner indices, then their corners, then the points.
+  // Over a 1M-face cluster each sample's index and corner loads missed the cache one after the
+  // other (perf: ~60% of sample_by_cumulative_area's time, which was ~10% of the 1M room's run,
+  // issue 4); the batch lets those misses overlap. The points are the same as one at a time.
+  constexpr uint32_t kBatch = 16;
+  uint32_t pending = 0, slot[kBatch], triangle[kBatch];
+  float local[kBatch], second[kBatch];
+  const TriangleMesh& mesh = *h.mesh;
+  auto flush = [&] {
+    for (uint32_t j = 0; j < pending; ++j)
+      for (int c = 0; c < 3; ++c) __builtin_prefetch(&mesh.positions[mesh.indices[3 * size_t(triangle[j]) + c]]);
+    for (uint32_t j = 0; j < pending; ++j) out[slot[j]] = make_sample(mesh, triangle[j], local[j], second[j]);
+    pending = 0;
+  };
   for (uint32_t i = 0; i < out.size(); ++i) {
     double u;  // stratified; re-used, rescaled, at every level of the descent (inverse CDF)
     float u2;
@@ -149,9 +176,16 @@ void sample_element_by_power(const ElementHierarchy& h, std::span<const float> r
     }
     // Unsplit cluster: its faces by area, the remaining u picking the face and its place on it.
     const uint32_t lo = h.first_face[x], n = h.face_total[x];
-    out[i] = sample_by_cumulative_area(*h.mesh, std::span(h.face_order).subspan(lo, n),
-                                       std::span(h.face_area_prefix).subspan(lo + 1, n), h.face_area_prefix[lo], u, u2);
+    const AreaSlot s = locate_by_cumulative_area(n, std::span(h.face_area_prefix).subspan(lo + 1, n),
+                                                 h.face_area_prefix[lo], u);
+    slot[pending] = i;
+    triangle[pending] = h.face_order[lo + s.k];
+    local[pending] = s.local;
+    second[pending] = u2;
+    __builtin_prefetch(&mesh.indices[3 * size_t(triangle[pending])]);
+    if (++pending == kBatch) flush();
   }
+  flush();
 }
 
 bool segment_ray(const RayScene& rays, const SurfaceSample& a, const SurfaceSample& b, RayScene::OcclusionRay& ray) {
