@@ -67,6 +67,28 @@ inline void finish_scene(Scene& scene, const std::string& name) {
 }
 
 // Closed cube [-1, 1]³ with every face turned inward, one material for all walls.
+// The walls of a 4 m furnace cube, fronts inward: each side as 2 × 2 quads of 2 m, each quad cut
+// into n × n squares (the gather tests' furnace rooms; the receivers they test go inside).
+inline void add_furnace_room_walls(Scene& scene, uint32_t material, int n) {
+  for (int axis = 0; axis < 3; ++axis)
+    for (float side : {0.0f, 4.0f})
+      for (int i = 0; i < 2; ++i)
+        for (int j = 0; j < 2; ++j) {
+          Vec3f centre = Vec3f::Constant(2.0f);
+          centre[axis] = side;
+          centre[(axis + 1) % 3] = 1.0f + 2.0f * float(i);
+          centre[(axis + 2) % 3] = 1.0f + 2.0f * float(j);
+          for (int a = 0; a < n; ++a)
+            for (int b = 0; b < n; ++b) {
+              Vec3f c = centre;
+              c[(axis + 1) % 3] += 2.0f * ((float(a) + 0.5f) / float(n) - 0.5f);
+              c[(axis + 2) % 3] += 2.0f * ((float(b) + 0.5f) / float(n) - 0.5f);
+              const Square s = axis_square(c, axis, 2.0f / float(n));
+              add_quad(scene, s.a, s.b, s.c, s.d, Vec3f::Constant(2.0f) - centre, material);
+            }
+        }
+}
+
 inline Scene furnace_scene(Rgb reflectance, Rgb emission) {
   Scene scene;
   uint32_t wall = add_material(scene, "wall", reflectance, emission);

@@ -30,17 +30,7 @@ Scene furnace_room_with_knot(size_t* room_triangles) {
   const Rgb reflectance = Rgb::Constant(0.5f), emission = Rgb::Constant(1.0f / kPi);
   const uint32_t room = add_material(scene, "room", reflectance, emission);
   const uint32_t statue = add_material(scene, "statue", reflectance, emission);
-  for (int axis = 0; axis < 3; ++axis)
-    for (float side : {0.0f, 4.0f})
-      for (int i = 0; i < 2; ++i)
-        for (int j = 0; j < 2; ++j) {
-          Vec3f centre = Vec3f::Constant(2.0f);
-          centre[axis] = side;
-          centre[(axis + 1) % 3] = 1.0f + 2.0f * float(i);
-          centre[(axis + 2) % 3] = 1.0f + 2.0f * float(j);
-          const Square s = axis_square(centre, axis, 2.0f);
-          add_quad(scene, s.a, s.b, s.c, s.d, Vec3f::Constant(2.0f) - centre, room);
-        }
+  add_furnace_room_walls(scene, room, 1);
   *room_triangles = scene.mesh.triangle_count();
   TubeKnotShape knot;
   knot.major_radius_m = 0.39f;

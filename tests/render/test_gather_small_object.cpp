@@ -22,30 +22,14 @@
 namespace facerad::test {
 namespace {
 
-// A 4 m furnace cube (walls 2 × 2 quads, fronts inward, as test_gather_curved.cpp's) with an open
+// A 4 m furnace cube (add_furnace_room_walls, each quad cut n × n) with an open
 // 24-sided tube of radius 0.15 m standing from the floor to the ceiling at (2, 2.5), fronts out.
 Scene furnace_room_with_pillar(size_t* room_triangles, float gap, int n) {
   Scene scene;
   const Rgb reflectance = Rgb::Constant(0.5f), emission = Rgb::Constant(1.0f / kPi);
   const uint32_t room = add_material(scene, "room", reflectance, emission);
   const uint32_t pillar = add_material(scene, "pillar", reflectance, emission);
-  for (int axis = 0; axis < 3; ++axis)
-    for (float side : {0.0f, 4.0f})
-      for (int i = 0; i < 2; ++i)
-        for (int j = 0; j < 2; ++j) {
-          Vec3f centre = Vec3f::Constant(2.0f);
-          centre[axis] = side;
-          centre[(axis + 1) % 3] = 1.0f + 2.0f * float(i);
-          centre[(axis + 2) % 3] = 1.0f + 2.0f * float(j);
-          for (int a = 0; a < n; ++a)
-            for (int b = 0; b < n; ++b) {
-              Vec3f c = centre;
-              c[(axis + 1) % 3] += 2.0f * ((float(a) + 0.5f) / float(n) - 0.5f);
-              c[(axis + 2) % 3] += 2.0f * ((float(b) + 0.5f) / float(n) - 0.5f);
-              const Square s = axis_square(c, axis, 2.0f / float(n));
-              add_quad(scene, s.a, s.b, s.c, s.d, Vec3f::Constant(2.0f) - centre, room);
-            }
-        }
+  add_furnace_room_walls(scene, room, n);
   *room_triangles = scene.mesh.triangle_count();
   constexpr int kSides = 24, kRows = 10;
   constexpr float kRadius = 0.15f, kX = 2.0f, kHeight = 4.0f;
