@@ -493,13 +493,19 @@ double expect_surfaces_within_5_percent(const char* scene, const std::vector<Sur
 // get V = 1, and kept up by the twin-to-twin near links. V = 0 for those pairs ends it (0.006 W,
 // classroom links 993k → 770k) but moves no judged surface by more than 1.5% and fails
 // FcrCurvedReceiver.RingInFurnace (worst face 22.8% > 20%), so it is not in.
+// blauwerlichtgrijs is no longer a known error (lead, at bd88207): after f2cbffe (the kept probe
+// sample, −6.3 → −5.9%) and a084b17 (the gather re-evaluates near cluster links with their own
+// transfer) it is −4.3% here (wit −1.9, lichtgrijsgroenbruin −2.7, tafelbladwit −3.6,
+// lichtgrijsblauw −2.5%), and against the 8192-spp reference (seed 7) −2.1% at ε 3e-4 and −4.6% at
+// 2.5e-4 (engineer pairs' runs of HEAD): within 5% at two references and two nearby ε, by a small
+// margin. Not judged: verluchtinggrijs −10.6%, stoelleuningkleur −15.4% (small, dark).
 TEST(MgfCompare, ClassroomFcrMatchesThePathTracerPerSurface) {
   REQUIRE_SHARED_MGF();
   double fcr_seconds = 0, path_seconds = 0;
   const auto surfaces = compare_fcr_with_path_tracer(shared_mgf() / "salon" / "classroom.mgf", 48, 48,
                                                      "--error 3e-4", 1024, scratch_dir(), &fcr_seconds, &path_seconds);
   std::printf("classroom: fcr %.2f s, path tracer %.2f s (wall, whole command)\n", fcr_seconds, path_seconds);
-  expect_surfaces_within_5_percent("classroom", surfaces, 30, 3, {{"blauwerlichtgrijs", 0.10}});
+  expect_surfaces_within_5_percent("classroom", surfaces, 30, 3);
 }
 
 // DISABLED: the path tracer at 256 spp leaves every surface above the 1.5% noise bar (none is
