@@ -1,9 +1,12 @@
 // Scenes built in code for the render tests: plain arrays, no loader involved, so the physics
 // tests stand on their own.
 #pragma once
+#include <algorithm>
 #include <array>
 #include <cmath>
+#include <vector>
 
+#include "radiosity/visibility.h"
 #include "scene/scene.h"
 
 namespace facerad::test {
@@ -88,6 +91,33 @@ inline void add_furnace_room_walls(Scene& scene, uint32_t material, int n) {
             }
         }
 }
+
+// Points on triangles [first, end) of a mesh, stratified by area: point i of `count` lies in the
+// i-th of `count` equal slices of the triangles' total area (the gather tests' object means).
+class AreaStratifiedPoints {
+ public:
+  AreaStratifiedPoints(const TriangleMesh& mesh, size_t first, size_t end) : mesh_(mesh), first_(first) {
+    for (size_t t = first; t < end; ++t) cdf_.push_back(total_ += mesh.area(t));
+  }
+  struct Point {
+    uint32_t triangle;
+    Vec3f position;
+  };
+  Point operator()(int i, int count, Pcg32& rng) const {
+    const double target = (double(i) + rng.next_float()) / count * total_;
+    const uint32_t t = uint32_t(first_ + std::min<size_t>(
+        size_t(std::upper_bound(cdf_.begin(), cdf_.end(), target) - cdf_.begin()), cdf_.size() - 1));
+    const Vec3f x = triangle_point(mesh_.corner(t, 0), mesh_.corner(t, 1), mesh_.corner(t, 2), rng.next_float(),
+                                   rng.next_float());
+    return {t, x};
+  }
+
+ private:
+  const TriangleMesh& mesh_;
+  size_t first_;
+  std::vector<double> cdf_;
+  double total_ = 0;
+};
 
 inline Scene furnace_scene(Rgb reflectance, Rgb emission) {
   Scene scene;

@@ -74,20 +74,14 @@ TEST(GatherCurvedReceiver, KnotInFurnaceRoomGetsTheFurnaceLightInGatherAndFlat) 
     double gather = 0, flat = 0, ambient_share = 0;
   };
   auto object_means = [&](size_t first, size_t end) {
-    std::vector<double> cdf;
-    double total = 0;
-    for (size_t t = first; t < end; ++t) cdf.push_back(total += mesh.area(t));
+    const AreaStratifiedPoints points(mesh, first, end);
     Pcg32 rng(17, first);
     Means m;
     size_t visibility_rays = 0;
     constexpr int kPoints = 4000;
     double ambient = 0, all = 0;
     for (int i = 0; i < kPoints; ++i) {
-      const double target = (double(i) + rng.next_float()) / kPoints * total;  // stratified by area
-      const uint32_t t = uint32_t(first + std::min<size_t>(
-          size_t(std::upper_bound(cdf.begin(), cdf.end(), target) - cdf.begin()), cdf.size() - 1));
-      const Vec3f x = triangle_point(mesh.corner(t, 0), mesh.corner(t, 1), mesh.corner(t, 2), rng.next_float(),
-                                     rng.next_float());
+      const auto [t, x] = points(i, kPoints, rng);  // stratified by area
       m.gather += gather_radiance(context, rays, t, x, options, rng, visibility_rays)[0];
       const uint32_t leaf = context.leaf_at(t, x);
       const float e = result.face_irradiance(leaf, h.face_normal[t], 0);
