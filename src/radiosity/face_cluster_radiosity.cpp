@@ -361,11 +361,9 @@ class FcrSolver {
         const float known = prior ? previous_[c.prior].visibility : -1.0f;
         float v = known;
         size_t probe_rays = 0;
-        PointLinkPairs pairs;
-        const bool near_field = !prior && wants_pairs(s, r);
         if (!prior || (known > 0.0f && known < 1.0f))
           v = visibility(s, r, rays_for(s, r), probe_rays, rays.near_end, split_r ? &near_blocked : nullptr,
-                         split_s ? &near_blocked_source : nullptr, near_field ? &pairs : nullptr, kNearProbeStream);
+                         split_s ? &near_blocked_source : nullptr, nullptr, kNearProbeStream);
         if (v > 0.0f && v < 1.0f && (near_blocked > 0 || near_blocked_source > 0)) {
           rays.probe += probe_rays;
           d.action = near_blocked >= near_blocked_source ? Action::kSplitNearReceiver : Action::kSplitNearSource;
@@ -373,9 +371,10 @@ class FcrSolver {
         }
         // The link's V: the probe's own sample when all of at least kMinKeptProbePairs informative
         // pairs came out open, else accept()'s fresh one (stream 0). See kMinKeptProbePairs.
-        if (!prior && v == 1.0f && probe_rays >= size_t(kMinKeptProbePairs) && !near_field) {
+        // (A near-field pair link never keeps it: its transfer comes from accept()'s own pairs.)
+        if (!prior && v == 1.0f && probe_rays >= size_t(kMinKeptProbePairs) && !wants_pairs(s, r)) {
           rays.link += probe_rays;
-          d.link = make_link(h_, s, r, v, near_field ? &pairs : nullptr);
+          d.link = make_link(h_, s, r, v, nullptr);
           d.action = Action::kAccept;
         } else {
           rays.probe += probe_rays;

@@ -300,6 +300,14 @@ size_t GatherContext::gathered_link_count(uint32_t leaf) const {
 
 namespace {
 
+// A cluster source s's intensity toward unit direction dir (× π, vector_transfer.h), times gain.
+Rgb cluster_transfer(const FcrResult& result, uint32_t s, const Vec3f& dir, float gain) {
+  const Rgb remainder = source_remainder_of(result, s);
+  Rgb transfer;
+  for (int ch = 0; ch < 3; ++ch) transfer[ch] = gain * cluster_intensity_pi(result.power[s][ch], dir, remainder[ch]);
+  return transfer;
+}
+
 // Irradiance at x (normal n) from link's whole source if nothing blocked it; zero when the
 // source sends nothing toward x.
 Rgb unoccluded_transfer(const GatherContext& context, const Link& link, const Vec3f& x, const Vec3f& n,
@@ -342,11 +350,7 @@ Rgb unoccluded_transfer(const GatherContext& context, const Link& link, const Ve
     // rays supply the visibility (traced_link_irradiance).
     const float cos_receiver = -link.vector.dot(n);
     if (!(cos_receiver > 0.0f) || !(link.visibility > 0.0f) || !(link.gain > 0.0f)) return Rgb::Zero();
-    const float gain = link.gain / link.visibility * cos_receiver;
-    const Rgb remainder = source_remainder_of(result, s);
-    Rgb transfer;
-    for (int ch = 0; ch < 3; ++ch) transfer[ch] = gain * cluster_intensity_pi(result.power[s][ch], link.vector, remainder[ch]);
-    return transfer;
+    return cluster_transfer(result, s, link.vector, link.gain / link.visibility * cos_receiver);
   }
   const Vec3f d = x - h.centroid[s];
   const float r2 = d.squaredNorm();
@@ -357,12 +361,7 @@ Rgb unoccluded_transfer(const GatherContext& context, const Link& link, const Ve
   // 1e-5 rad as for planar sources above).
   const float cos_receiver = -dir.dot(n);
   if (!(cos_receiver > 1e-5f)) return Rgb::Zero();
-  const float gain = cos_receiver / (kPi * r2 + h.moments[s].area_m2);
-  const Rgb remainder = source_remainder_of(result, s);
-  Rgb transfer;
-  for (int ch = 0; ch < 3; ++ch)
-    transfer[ch] = gain * cluster_intensity_pi(result.power[s][ch], dir, remainder[ch]);
-  return transfer;
+  return cluster_transfer(result, s, dir, cos_receiver / (kPi * r2 + h.moments[s].area_m2));
 }
 
 // The face of cluster element e holding area fraction u of it: the inverse of its faces' area
