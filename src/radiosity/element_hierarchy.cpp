@@ -1,6 +1,5 @@
 #include "radiosity/element_hierarchy.h"
 
-#include <sys/mman.h>
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
@@ -9,6 +8,8 @@
 #include <cmath>
 #include <numeric>
 #include <stdexcept>
+
+#include "cluster/huge_pages.h"
 
 namespace facerad {
 
@@ -107,12 +108,7 @@ struct VolumeNode {
 template <class T>
 void resize_on_huge_pages(std::vector<T>& v, size_t n) {
   v.reserve(n);
-#ifdef MADV_HUGEPAGE
-  constexpr uintptr_t kHuge = uintptr_t(2) << 20;
-  const uintptr_t begin = (reinterpret_cast<uintptr_t>(v.data()) + kHuge - 1) & ~(kHuge - 1);
-  const uintptr_t end = (reinterpret_cast<uintptr_t>(v.data() + n)) & ~(kHuge - 1);
-  if (end > begin) madvise(reinterpret_cast<void*>(begin), end - begin, MADV_HUGEPAGE);  // a hint: failure is harmless
-#endif
+  advise_huge_pages(v.data(), n * sizeof(T));  // cluster/huge_pages.h: a hint, failure is harmless
   v.resize(n);
 }
 
