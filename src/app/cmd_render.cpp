@@ -150,6 +150,8 @@ MethodResult render_pathtrace(const RenderInputs& in) {
   out.image = std::move(r.image);
   // The variance of each pixel's mean, (W·sr⁻¹·m⁻²)² (render/aov.h, render/path_tracer.h).
   if (options.variance) out.layers.push_back({"variance", std::move(r.variance)});
+  // Beside it, the most one sample added to each pixel's mean (path_tracer.h: the heavy-tail check).
+  if (options.variance) out.layers.push_back({"largest", std::move(r.largest_sample)});
   const RayCounts& rays = r.stats.rays;
   out.metadata.insert(out.metadata.end(),
                       {{"facerad:spp", std::to_string(options.samples_per_pixel)},
@@ -613,7 +615,8 @@ void setup_render(CLI::App& sub) {
       ->capture_default_str();
   sub.add_option("--aov", settings->aov,
                  "Extra EXR layers, comma-separated: fcr albedo,normal,depth,element,cluster,links; pathtrace "
-                 "variance (of each pixel's mean, per channel and of (R+G+B)/3, (W sr^-1 m^-2)^2)");
+                 "variance (of each pixel's mean, per channel and of (R+G+B)/3, (W sr^-1 m^-2)^2; and largest.grey, "
+                 "the most one sample added to the pixel's mean)");
   sub.add_option("--aov-clusters", settings->aov_clusters, "Cluster AOV: K of the partition (as facerad cluster -k)")
       ->check(CLI::PositiveNumber)
       ->capture_default_str();

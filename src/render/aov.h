@@ -10,10 +10,13 @@
 //   links.count      links gathered at the pixel's leaf element (its own and its ancestors'): a
 //                    heat map of where the solver spent its links
 // The background is −1 in the id channels and 0 elsewhere.
-// The path tracer has one layer of its own, not sampled at the pixel centre but from its samples:
+// The path tracer has layers of its own (`variance` writes both), not sampled at the pixel centre
+// but from its samples:
 //   variance.R/G/B/grey  variance of the pixel's mean radiance, (W·sr⁻¹·m⁻²)², per channel and of
 //                        the grey value (R + G + B)/3 (path_tracer.h: s²/N from the pixel's N
 //                        samples); a mean over n pixels has the standard error √(Σ variance)/n
+//   largest.grey         the pixel's largest grey sample / N: the most one sample added to its
+//                        mean (a heavy tail's sign: the variance is an honest bar only if small)
 #pragma once
 #include <string>
 #include <vector>

@@ -151,6 +151,9 @@ PathTraceResult path_trace(const Scene& scene, const RayScene& rays, const Camer
     result.variance = Image(width, height, 4);
     result.variance.channel_names = {"R", "G", "B", "grey"};
     std::fill(result.variance.pixels.begin(), result.variance.pixels.end(), unknown);
+    result.largest_sample = Image(width, height, 1);
+    result.largest_sample.channel_names = {"grey"};
+    std::fill(result.largest_sample.pixels.begin(), result.largest_sample.pixels.end(), unknown);
   }
   const bool track_variance = options.standard_error || options.variance;
 
@@ -180,6 +183,7 @@ PathTraceResult path_trace(const Scene& scene, const RayScene& rays, const Camer
           // Welford: running mean and sum of squared deviations of (R, G, B, grey). Unlike
           // Σx² − (Σx)²/N it cannot cancel catastrophically, and equal samples give exactly 0.
           Eigen::Array4d running_mean = Eigen::Array4d::Zero(), m2 = Eigen::Array4d::Zero();
+          double largest = 0.0;  // grey; radiance is never negative
           for (int s = 0; s < spp; ++s) {
             Vec3f d = camera_rays.direction(x, y, s, rng);
             Eigen::Array3d L = tracer.radiance(camera_rays.eye(), d, rng, counts).cast<double>();
@@ -189,6 +193,7 @@ PathTraceResult path_trace(const Scene& scene, const RayScene& rays, const Camer
               const Eigen::Array4d delta = v - running_mean;
               running_mean += delta / double(s + 1);
               m2 += delta * (v - running_mean);
+              largest = std::max(largest, v[3]);
             }
           }
           Eigen::Array3d mean = sum / double(spp);
@@ -203,6 +208,7 @@ PathTraceResult path_trace(const Scene& scene, const RayScene& rays, const Camer
             if (options.variance) {
               float* p = result.variance.at(x, y);
               for (int c = 0; c < 4; ++c) p[c] = float(var_of_mean[c]);
+              *result.largest_sample.at(x, y) = float(largest / double(spp));
             }
           }
         }

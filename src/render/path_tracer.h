@@ -82,6 +82,12 @@ struct PathTraceResult {
   // grey value (R + G + B)/3, whose variance is not a function of the three channels' (they are
   // correlated: one path carries all three).
   Image variance;
+  // When options.variance: 1 channel, grey: the pixel's largest grey sample divided by N, the most
+  // any one of its samples added to its mean (else empty). The variance above is only an honest
+  // error bar while no single sample matters (the central limit theorem's Lindeberg condition);
+  // where one does (heavy tails: diffuse bounces landing beside a tiny bright lamp), this says by
+  // how much, so that a per-surface comparison can tell (tests/scene/test_mgf_scenes.cpp).
+  Image largest_sample;
   PathTraceStats stats;
 };
 

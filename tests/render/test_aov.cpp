@@ -77,6 +77,10 @@ TEST(Aov, PathTracerWritesItsPixelVarianceAndRefusesWhatItCannotWrite) {
     positive += written.pixels[i] > 0.0f;
   }
   EXPECT_GT(positive, written.pixels.size() / 2);  // the box is noisy at 8 samples
+  // Beside it, each pixel's largest sample / N (path_tracer.h), bit for bit too.
+  const Image largest = read_image_channels(exr, {"largest.grey"});
+  ASSERT_EQ(largest.pixels.size(), expected.largest_sample.pixels.size());
+  for (size_t i = 0; i < largest.pixels.size(); ++i) ASSERT_EQ(largest.pixels[i], expected.largest_sample.pixels[i]) << i;
 
   // Variance is the path tracer's; fcr's layers are not; one sample has no spread; half floats
   // would round typical variances away.

@@ -2,6 +2,8 @@
 // variance of each pixel's mean, estimated from that pixel's own samples. It is what the per-surface
 // comparisons (tests/scene/test_mgf_scenes.cpp) use as the reference's Monte Carlo error, so it is
 // checked against its definition: the spread of the same pixel's mean over independent seeds.
+// Beside it, each pixel's largest sample / N (PathTraceResult::largest_sample), the heavy-tail
+// check of those comparisons' error bar, against the same samples drawn one by one.
 #include <gtest/gtest.h>
 
 #include <atomic>
@@ -10,6 +12,7 @@
 #include <cstdio>
 #include <vector>
 
+#include "render/camera_rays.h"
 #include "render/path_tracer.h"
 #include "render_test_scenes.h"
 
@@ -50,6 +53,8 @@ TEST(PathTracerVariance, AnEmitterFillingTheViewAndTheEmptyBackgroundGiveExactly
       for (int x = 0; x < camera.width; ++x) {
         for (int c = 0; c < 3; ++c) ASSERT_EQ(r.image.at(x, y)[c], away ? 0.0f : le[c]) << x << "," << y;
         for (int c = 0; c < 4; ++c) ASSERT_EQ(r.variance.at(x, y)[c], 0.0f) << (away ? "away " : "lamp ") << c;
+        // Every sample is the grey Le (or 0), so the largest adds exactly that / 16 to the mean.
+        ASSERT_FLOAT_EQ(*r.largest_sample.at(x, y), away ? 0.0f : float(le.cast<double>().mean() / 16.0));
       }
   }
 }
@@ -66,6 +71,39 @@ TEST(PathTracerVariance, PixelsACancelLeftUnrenderedHaveAnUnknownNotAZeroError) 
   ASSERT_EQ(r.stats.tiles_done, 0u);
   for (float v : r.variance.pixels) ASSERT_EQ(v, std::numeric_limits<float>::infinity());
   for (float v : r.standard_error.pixels) ASSERT_EQ(v, std::numeric_limits<float>::infinity());
+  for (float v : r.largest_sample.pixels) ASSERT_EQ(v, std::numeric_limits<float>::infinity());
+}
+
+// The largest sample, by its definition: the same pixels' samples drawn one by one through
+// PathTracer::radiance from each pixel's own stream (path_tracer.cpp: Rng(pixel index, seed), the
+// camera ray first), their largest grey value (R + G + B)/3 divided by N. Exact up to the float
+// the layer stores; a small room at 9 spp, where the pixels' largest samples differ.
+TEST(PathTracerVariance, TheLargestSampleIsThePixelsLargestGreySampleOverN) {
+  const Scene scene = small_room_scene();
+  RayScene rays(scene.mesh);
+  Camera camera = *scene.camera;
+  camera.width = 12;
+  camera.height = 9;
+  constexpr int kSpp = 9;
+  const PathTraceOptions options = variance_options(kSpp, 4);
+  const PathTraceResult r = path_trace(scene, rays, camera, options);
+  ASSERT_EQ(r.largest_sample.channels, 1);
+  const PathTracer tracer(scene, rays, options);
+  const CameraRays camera_rays(camera, kSpp);
+  double smallest = std::numeric_limits<double>::infinity(), biggest = 0;
+  for (int y = 0; y < camera.height; ++y)
+    for (int x = 0; x < camera.width; ++x) {
+      Rng rng(uint64_t(y) * uint64_t(camera.width) + uint64_t(x), options.seed);
+      RayCounts counts;
+      double largest = 0;
+      for (int s = 0; s < kSpp; ++s) {
+        const Vec3f d = camera_rays.direction(x, y, s, rng);
+        largest = std::max(largest, tracer.radiance(camera_rays.eye(), d, rng, counts).cast<double>().mean());
+      }
+      ASSERT_FLOAT_EQ(*r.largest_sample.at(x, y), float(largest / kSpp)) << x << "," << y;
+      smallest = std::min(smallest, largest), biggest = std::max(biggest, largest);
+    }
+  EXPECT_GT(biggest, 2.0 * smallest);  // the check compared pixels that differ
 }
 
 struct SpreadCase {
