@@ -14,6 +14,7 @@
 
 #include "render/image_io.h"
 #include "render/path_tracer.h"
+#include "scene/coincident_faces.h"
 #include "scene/error.h"
 #include "scene/mgf_parser.h"
 #include "scene/ray_scene.h"
@@ -280,36 +281,60 @@ struct SurfaceMeans {
   // Σ over the pixels of the variance of the path tracer's grey pixel mean (its `--aov variance`
   // layer, variance.grey): the reference mean's Monte Carlo variance is this / pixels².
   double reference_variance = 0;
+  // The most one path-tracer sample added to one of these pixels' means (largest.grey), and the
+  // most one could add: reflectance (grey) × the brightest emitter's radiance / spp (path_tracer_error_bar).
+  double reference_largest = 0, sample_cap = 0;
 };
 
-// Renders `scene_path` at the automatic camera (or `inside` when given), w × h, with --method fcr (default display: the
-// gather) and with the path tracer (and its per-pixel variance), and returns per-surface means: the pixels whose centre and
-// four points near its corners all see the same side of the same material (so a pixel never
-// mixes surfaces), grouped by material and side, emitters left out (both methods show Le exactly).
-std::vector<SurfaceMeans> compare_fcr_with_path_tracer(const fs::path& scene_path, int w, int h, const std::string& fcr_args,
-                                                       int spp, const fs::path& out_dir, double* fcr_seconds,
-                                                       double* path_seconds, const Camera* inside = nullptr) {
-  const Scene scene = load_scene(scene_path);
-  Camera camera = inside ? *inside : scene.camera_or_framing();
-  camera.width = w;
-  camera.height = h;
-  const std::string common = "render '" + scene_path.string() + "' --quiet --width " + std::to_string(w) +
-                             " --height " + std::to_string(h) + " --camera " + camera_argument(camera);
-  Timer timer;
-  auto f = test::run_facerad(common + " -o '" + (out_dir / "fcr.exr").string() + "' --method fcr " + fcr_args);
-  *fcr_seconds = timer.seconds();
-  EXPECT_EQ(f.exit_code, 0) << f.output;
-  timer.reset();
-  auto p = test::run_facerad(common + " -o '" + (out_dir / "pt.exr").string() +
-                             "' --method pathtrace --aov variance --seed 1 --spp " + std::to_string(spp));
-  *path_seconds = timer.seconds();
-  EXPECT_EQ(p.exit_code, 0) << p.output;
-  if (f.exit_code != 0 || p.exit_code != 0) return {};
-  const Image fcr = read_image(out_dir / "fcr.exr");
-  const Image reference = read_image(out_dir / "pt.exr");
-  const Image reference_variance = read_image_channels(out_dir / "pt.exr", {"variance.grey"});
+// The path tracer's Monte Carlo standard error of a surface's mean, relative to that mean. The
+// per-pixel variance gives σ = √(Σ pixel variances)/pixels, an honest bar only while no single
+// sample matters. Beside a tiny bright lamp one does: a bounce that lands on the wall a few cm from
+// one of the hospital's 3.5 cm wall-lamp bulbs (Le 356) brings back up to ρ·Le, ~160 on a desk of
+// mean 0.06. Around a small source the radiance falls as 1/r², so the area brighter than v, and the
+// chance to land there, as 1/v: P(sample > v) ≈ c/v up to the cap B = ρ_surface·Le_max of one
+// emitter hit (MIS weights ≤ 1, the throughput ≤ ρ after the surface's own bounce). In such a tail
+// every e-fold of sample values carries the same share of the mean, which the largest sample seen
+// estimates (its share L: the k-th largest of T samples is ≈ cT/k), and the samples above it,
+// unseen at this count, add the variance c·(B − x_max)/T: relatively L·(b − L), b the share of a
+// sample at the cap. So the bar is √(σ² + L·max(0, b − L)): σ wherever the largest sample is small
+// beside the cap, or above it (paths that hit a reflecting lamp again and again in its housing: the
+// classroom's troughs, up to 5·B). A cap counting such repeats, B/(1 − ρ_max), over-covers: RMS z
+// 0.5 in ThePathTracersErrorBarCoversAHeavyTail (1.05 with B), the hospital floor at ±2%.
+// Hospital view, 1024 spp, seeds 1-4 against two 8192-spp references: the desk (creme_paint) by σ
+// alone ±1.22/1.06/6.45/2.11%, its real errors −4.6/−5.1/+5.9/−2.9% (RMS z 2.1); with the tail term
+// ±2.2/2.1/6.7/3.6% (RMS z 1.5), no longer judged. MgfCompare's other surfaces, five scenes, four
+// seeds: bars moved by at most 0.44 points, judged the same but for the hospital floor at two
+// seeds (±1.47-1.53%, on the 1.5% line either way) and ypine at one (±1.37 -> 1.81%).
+double path_tracer_error_bar(const SurfaceMeans& g) {
+  if (!(g.reference > 0)) return 1.0;
+  const double n = double(g.pixels);
+  const double sigma = std::sqrt(g.reference_variance) / n / g.reference;
+  const double largest = g.reference_largest / n / g.reference, cap = g.sample_cap / n / g.reference;
+  return std::sqrt(sigma * sigma + largest * std::max(0.0, cap - largest));
+}
 
-  const RayScene rays(scene.mesh);
+// A path-traced image with its per-pixel variance.grey and largest.grey (one channel each).
+struct PathTraced {
+  Image image, variance, largest;
+};
+
+PathTraced read_path_traced(const fs::path& exr) {
+  return {read_image(exr), read_image_channels(exr, {"variance.grey"}), read_image_channels(exr, {"largest.grey"})};
+}
+
+// Per-surface means of a path-traced image rendered at `spp`, and of `fcr` when given, over the
+// pixels whose centre and four points near its corners all see the same side of the same
+// material (so a pixel never mixes surfaces), grouped by material and side, emitters left out
+// (both methods show Le exactly).
+std::vector<SurfaceMeans> surface_means(const Scene& scene, const RayScene& rays, const Camera& camera,
+                                        const PathTraced& pt, int spp, const Image& fcr = Image()) {
+  const int w = camera.width, h = camera.height;
+  const Image& reference = pt.image;
+  const Image& reference_variance = pt.variance;
+  const Image& reference_largest = pt.largest;
+  double brightest = 0;  // grey emitted radiance
+  for (const Material& m : scene.materials) brightest = std::max(brightest, double(m.emission_radiance.mean()));
+
   std::map<std::pair<uint32_t, bool>, SurfaceMeans> groups;
   const float inf = std::numeric_limits<float>::infinity();
   for (int y = 0; y < h; ++y)
@@ -332,11 +357,13 @@ std::vector<SurfaceMeans> compare_fcr_with_path_tracer(const fs::path& scene_pat
       g.material = scene.materials[material].name;
       g.front = front;
       ++g.pixels;
-      const double a = fcr.rgb(x, y).mean(), b = reference.rgb(x, y).mean();
+      const double a = fcr.pixels.empty() ? 0.0 : fcr.rgb(x, y).mean(), b = reference.rgb(x, y).mean();
       g.fcr += a;
       g.reference += b;
       g.reference_sq += b * b;
       g.reference_variance += double(*reference_variance.at(x, y));
+      g.reference_largest = std::max(g.reference_largest, double(*reference_largest.at(x, y)));
+      g.sample_cap = double(scene.materials[material].reflectance.mean()) * brightest / double(spp);
     }
   std::vector<SurfaceMeans> out;
   for (auto& [key, g] : groups) {
@@ -348,13 +375,39 @@ std::vector<SurfaceMeans> compare_fcr_with_path_tracer(const fs::path& scene_pat
   return out;
 }
 
+// Renders `scene_path` at the automatic camera (or `inside` when given), w × h, with --method fcr (default display: the
+// gather) and with the path tracer (and its per-pixel variance), and returns their surface_means.
+std::vector<SurfaceMeans> compare_fcr_with_path_tracer(const fs::path& scene_path, int w, int h, const std::string& fcr_args,
+                                                       int spp, const fs::path& out_dir, double* fcr_seconds,
+                                                       double* path_seconds, const Camera* inside = nullptr) {
+  const Scene scene = load_scene(scene_path);
+  Camera camera = inside ? *inside : scene.camera_or_framing();
+  camera.width = w;
+  camera.height = h;
+  const std::string common = "render '" + scene_path.string() + "' --quiet --width " + std::to_string(w) +
+                             " --height " + std::to_string(h) + " --camera " + camera_argument(camera);
+  Timer timer;
+  auto f = test::run_facerad(common + " -o '" + (out_dir / "fcr.exr").string() + "' --method fcr " + fcr_args);
+  *fcr_seconds = timer.seconds();
+  EXPECT_EQ(f.exit_code, 0) << f.output;
+  timer.reset();
+  auto p = test::run_facerad(common + " -o '" + (out_dir / "pt.exr").string() +
+                             "' --method pathtrace --aov variance --seed 1 --spp " + std::to_string(spp));
+  *path_seconds = timer.seconds();
+  EXPECT_EQ(p.exit_code, 0) << p.output;
+  if (f.exit_code != 0 || p.exit_code != 0) return {};
+  return surface_means(scene, RayScene(scene.mesh), camera, read_path_traced(out_dir / "pt.exr"), spp,
+                       read_image(out_dir / "fcr.exr"));
+}
+
 // Checks and prints the comparison. A surface is judged when it covers ≥ `min_pixels` pixels and
-// the path tracer's mean over them is known to better than 1.5%: its Monte Carlo standard error,
-// √(Σ pixel variances)/pixels from the path tracer's own per-pixel variance (path_tracer.h; the
-// pixels' streams are independent), below 1.5% of the mean. A 5% tolerance is then more than 3.3
-// such errors: a surface outside it differs because of fcr, not the reference's noise. (The
-// pixels' spread, printed as "spread", is not that error: it also counts the surface's real
-// variation, a wall bright under a lamp and dark away from it, which no number of samples removes.)
+// the path tracer's mean over them is known to better than 1.5%: its Monte Carlo standard error
+// (path_tracer_error_bar: from the path tracer's own per-pixel variance, the pixels' streams
+// independent, and its largest samples where the estimate is heavy-tailed) below 1.5% of the
+// mean. A 5% tolerance is then more than 3.3 such errors: a surface outside it differs because of
+// fcr, not the reference's noise. (The pixels' spread, printed as "spread", is not that error: it
+// also counts the surface's real variation, a wall bright under a lamp and dark away from it,
+// which no number of samples removes.)
 // `min_pixels` (30 in every test here) dates from when the noise was that spread, which a few
 // pixels estimate unreliably; the per-pixel variance does not need it. It is kept, so that only
 // the noise criterion changed what is judged; the table prints what it leaves out, with figures.
@@ -375,14 +428,15 @@ double expect_surfaces_within_5_percent(const char* scene, const std::vector<Sur
   std::printf("%s: per-surface mean radiance, fcr vs path tracer (±: its Monte Carlo standard error)\n", scene);
   for (const SurfaceMeans& g : surfaces) {
     const double n = double(g.pixels);
-    const double relative_error = g.reference > 0 ? std::sqrt(g.reference_variance) / n / g.reference : 1.0;
+    const double relative_error = path_tracer_error_bar(g);
+    const double variance_alone = g.reference > 0 ? std::sqrt(g.reference_variance) / n / g.reference : 1.0;
     const double spread = std::max(0.0, g.reference_sq - g.reference * g.reference);
     const double relative_spread = g.reference > 0 ? std::sqrt(spread / n) / g.reference : 1.0;
     const bool judge = g.pixels >= min_pixels && relative_error < 0.015 && g.reference > 0;
     const double ratio = g.reference > 0 ? g.fcr / g.reference : 0.0;
-    std::printf("  %-24s %-5s %5zu px  fcr %.5f  pt %.5f (±%.2f%%, spread ±%.1f%%)  %+.1f%%%s\n", g.material.c_str(),
-                g.front ? "front" : "back", g.pixels, g.fcr, g.reference, 100.0 * relative_error,
-                100.0 * relative_spread, 100.0 * (ratio - 1.0), judge ? "" : "  (not judged)");
+    std::printf("  %-24s %-5s %5zu px  fcr %.5f  pt %.5f (±%.2f%%, variance alone ±%.2f%%, spread ±%.1f%%)  %+.1f%%%s\n",
+                g.material.c_str(), g.front ? "front" : "back", g.pixels, g.fcr, g.reference, 100.0 * relative_error,
+                100.0 * variance_alone, 100.0 * relative_spread, 100.0 * (ratio - 1.0), judge ? "" : "  (not judged)");
     if (!judge) continue;
     ++judged;
     double bound = 0.05;
@@ -901,6 +955,73 @@ TEST(MgfCompare, ThePathTracersErrorBarMatchesASecondSeed) {
   ASSERT_GE(tiles, 90) << "the view must be noisy for the check to mean anything";
   EXPECT_GT(rms, 0.75);
   EXPECT_LT(rms, 1.25);
+}
+
+// The error bar on a heavy tail (path_tracer_error_bar), where the per-pixel variance alone is
+// too small: the hospital's office desk seen from above, 16 × 16 pixels (creme_paint 142 px,
+// brown_formica 111 px), lit partly through bounces that land on the wall beside the wall lamps'
+// bulbs. 32 renders, seeds 1..32 at 128 spp; each surface's mean in each render against its mean
+// over the other 31, z = Δ/√(bar² + Σ_other bar²/31²) (the renders are independent). An honest bar
+// gives z of RMS 1 (for 64 unit normals ±0.09; leave-one-out z are slightly correlated), so
+// [0.7, 1.3] is > ±3σ; the variance alone must give more than 1.4, or this view shows no heavy tail
+// and the check means nothing. Measured: variance alone RMS z 1.68 (desk 2.01, seeds 1-16 / 17-32:
+// 1.95 / 1.56), with the tail term 1.05 (desk 1.08; 1.15 / 0.90).
+TEST(MgfCompare, ThePathTracersErrorBarCoversAHeavyTail) {
+  REQUIRE_SHARED_MGF();
+  // As `facerad render` traces it: the furniture's coincident copies merged (cmd_render.cpp).
+  const CoincidentMerge merged = merge_coincident_faces(load_scene(hospital_with_material_stubs() / "hosp.mgf"));
+  const Scene& scene = merged.scene;
+  const RayScene rays(scene.mesh);
+  Camera camera;
+  camera.eye = Vec3f(4.3f, 7.8f, 1.2f), camera.look_at = Vec3f(4.3f, 8.7f, 0.62f), camera.up = Vec3f(0, 0, 1);
+  camera.fov_y_deg = 30.0f;
+  camera.width = camera.height = 16;
+  constexpr int kRenders = 32, kSpp = 128;
+  std::map<std::string, std::vector<SurfaceMeans>> by_surface;
+  for (int seed = 1; seed <= kRenders; ++seed) {
+    PathTraceOptions options;
+    options.samples_per_pixel = kSpp;
+    options.seed = uint64_t(seed);
+    options.progress = false;
+    options.variance = true;
+    PathTraceResult r = path_trace(scene, rays, camera, options);
+    PathTraced pt{std::move(r.image), Image(16, 16, 1), std::move(r.largest_sample)};
+    for (size_t i = 0; i < pt.variance.pixels.size(); ++i) pt.variance.pixels[i] = r.variance.pixels[4 * i + 3];  // grey
+    for (const SurfaceMeans& g : surface_means(scene, rays, camera, pt, kSpp))
+      if (g.pixels >= 30) by_surface[g.material].push_back(g);
+  }
+  ASSERT_EQ(by_surface.size(), 2u) << "the view must see the desk's two surfaces";
+  double sum_z2[2] = {0, 0};  // variance alone, with the tail term
+  int count = 0;
+  for (const auto& [material, runs] : by_surface) {
+    ASSERT_EQ(runs.size(), size_t(kRenders)) << material;
+    for (int with_tail = 0; with_tail < 2; ++with_tail) {
+      double total = 0, total_var = 0;
+      std::vector<double> var;  // absolute variance of each render's mean
+      for (const SurfaceMeans& g : runs) {
+        const double n = double(g.pixels);
+        const double relative = with_tail ? path_tracer_error_bar(g) : std::sqrt(g.reference_variance) / n / g.reference;
+        var.push_back(relative * relative * g.reference * g.reference);
+        total += g.reference, total_var += var.back();
+      }
+      double z2 = 0;
+      for (int k = 0; k < kRenders; ++k) {
+        const double rest = (total - runs[k].reference) / (kRenders - 1);
+        const double rest_var = (total_var - var[k]) / double((kRenders - 1) * (kRenders - 1));
+        z2 += (runs[k].reference - rest) * (runs[k].reference - rest) / (var[k] + rest_var);
+      }
+      sum_z2[with_tail] += z2;
+      std::printf("hospital desk close-up, %s (%zu px): RMS z %.2f %s\n", material.c_str(), runs[0].pixels,
+                  std::sqrt(z2 / kRenders), with_tail ? "with the tail term" : "by the variance alone");
+    }
+    count += kRenders;
+  }
+  const double rms_variance = std::sqrt(sum_z2[0] / count), rms_bar = std::sqrt(sum_z2[1] / count);
+  std::printf("hospital desk close-up, %d means: RMS z %.2f by the variance alone, %.2f with the tail term\n", count,
+              rms_variance, rms_bar);
+  EXPECT_GT(rms_variance, 1.4) << "no heavy tail in view: the check below means nothing";
+  EXPECT_GT(rms_bar, 0.7);
+  EXPECT_LT(rms_bar, 1.3);
 }
 
 // ---- emission, end to end ----------------------------------------------------------------
