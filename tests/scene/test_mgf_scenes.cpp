@@ -772,8 +772,17 @@ TEST(MgfCompare, HospitalFcrMatchesThePathTracerPerSurface) {  // as the classro
 // → −8.6%, classroom tafelbladwit −3.6 → −4.3 → −5.1%. The ceiling shows why (tool, 1e-3, P 8):
 // the splits move its light from planar links (983 → 561 per point) into volume-node near links
 // (their faces send it 0.0045 → 0.0114), which bring it 0.0102 flat, 0.0073 gather: such a link
-// loses light wherever it lands, and refining only moves the loss. Not committed; what is left is
-// a near transfer of its own for volume-node links (as near cluster links have, their pairs).
+// loses light wherever it lands, and refining only moves the loss. Not committed.
+// Nor a near transfer of their own for volume-node links (engineer volnear, at 828535e: near links
+// out of volume sources take PointLinkPairs from their power-drawn pairs; volume receivers stay
+// out: with them the thin-wall test's dark room gets ~1e-30, not 0). With the face clusters'
+// source term (A_s/T_s, uniform radiosity) the bright faces count twice: ypine −17.4 → −13.3% at
+// 1e-3, −14.1 → −5.4% at 3e-4 (8192-spp reference), but through the tests classroom
+// blauwerlichtgrijs −4.3 → +5.9%, corridor rood +1.1 → +26.8%, vloer +3.2 → +5.4%, hospital
+// creme_paint +3.2 → +5.0%. With the node's power times the power-weighted form factor (S·F̂):
+// ypine −17.6 / −11.8%, rood +35.0% (flat −1.9 → +7.4%). Per link (3e-4) those links bring 0.0024
+// of the 0.0036 their faces send with 16 pairs, 0.0034 of 0.0020 with 64 (--rays 64): a few dozen
+// pairs over a node of whole desks do not estimate its form factor.
 TEST(MgfCompare, OfficeFcrMatchesThePathTracerPerSurface) {
   REQUIRE_SHARED_MGF();
   Camera inside;
