@@ -65,6 +65,7 @@ struct RenderSettings {
   std::string display;
   int pixel_samples = 0;
   int gather_rays = 1;
+  int rim_samples = 1024;
   float crease_angle_deg = 30.0f;
   std::string aov;
   size_t aov_clusters = 64;
@@ -318,6 +319,7 @@ MethodResult render_fcr(const RenderInputs& in) {
   display.mode = parse_display_mode(s.display.empty() ? "gather" : s.display);
   display.pixel_samples = s.pixel_samples > 0 ? s.pixel_samples : s.display_spp;
   display.gather_rays = s.gather_rays;
+  display.rim_samples = s.rim_samples;
   display.crease_angle_deg = s.crease_angle_deg;
   display.seed = s.seed;
   display.aov = parse_aov_list(s.aov);
@@ -609,6 +611,11 @@ void setup_render(CLI::App& sub) {
       ->check(CLI::Range(1, 4096));
   sub.add_option("--gather-rays", settings->gather_rays, "Gather: visibility rays per link per pixel sample")
       ->check(CLI::Range(1, 64))
+      ->capture_default_str();
+  sub.add_option("--rim-samples", settings->rim_samples,
+                 "Gather: most camera samples for a pixel holding the bright rim a near-contact source lights "
+                 "around its outline (a lamp's up side 1 mm under a ceiling); 0: off")
+      ->check(CLI::Range(0, 65536))
       ->capture_default_str();
   sub.add_option("--crease-angle", settings->crease_angle_deg, "Smooth display: no averaging across sharper creases (degrees)")
       ->check(CLI::Range(0.0f, 180.0f))

@@ -540,6 +540,58 @@ Rgb gather_links(const GatherContext& context, uint32_t t, uint32_t leaf, const 
   return irradiance;
 }
 
+// Distance from p to triangle (a, b, c).
+float point_triangle_distance(const Vec3f& p, const Vec3f& a, const Vec3f& b, const Vec3f& c) {
+  const Vec3f n = (b - a).cross(c - a);
+  const float n2 = n.squaredNorm();
+  if (n2 > 0.0f) {
+    const Vec3f q = p - n * (n.dot(p - a) / n2);  // p projected onto the plane
+    if ((b - a).cross(q - a).dot(n) >= 0.0f && (c - b).cross(q - b).dot(n) >= 0.0f &&
+        (a - c).cross(q - c).dot(n) >= 0.0f)
+      return (p - q).norm();
+  }
+  const auto segment = [&p](const Vec3f& u, const Vec3f& v) {
+    const Vec3f e = v - u;
+    const float e2 = e.squaredNorm();
+    const float s = e2 > 0.0f ? std::clamp((p - u).dot(e) / e2, 0.0f, 1.0f) : 0.0f;
+    return (p - (u + s * e)).norm();
+  };
+  return std::min({segment(a, b), segment(b, c), segment(c, a)});
+}
+
+// Camera samples a pixel needs for a near-contact rim at its sample x (unit normal n, footprint
+// w: the pixel's width on the surface there, irradiance E): 0 when none. A planar source facing x
+// from a parallel plane a gap g ≪ w away (a lamp's up side 1 mm under the ceiling) lights a band
+// about g wide around its outline with up to half its radiosity B, falling as (g/d)² beyond:
+// (B/2)(1 − d/√(d² + g²)) at distance d from a straight edge, which integrates to B·g/2 per unit
+// of edge. A pixel the edge crosses (the source within w of x) then holds a mean of ~B·g/(2w)
+// from a band 1/(w/g) of its area: its few stratified samples hit the band or miss it, and one
+// hit reads ~B/2 (a hospital ceiling pixel read 6× its path-traced value; MgfCompare). About
+// rim_hits · w/g samples put ~rim_hits in the band. Only where the band matters: B·g/(2w) over 1%
+// of E. Tested against the exact pixel integrals: tests/render/test_gather_near_contact_rim.cpp.
+int rim_samples(const GatherContext& c, uint32_t leaf, const Vec3f& x, const Vec3f& n, float w, const Rgb& irradiance,
+                const GatherOptions& options) {
+  const ElementHierarchy& h = c.result->hierarchy;
+  const float received = luminance(irradiance.cwiseMax(0.0f));
+  float need = 0.0f;
+  for (uint32_t r = leaf; r != kInvalidIndex; r = h.parent[r])
+    for (uint32_t li = c.link_begin[r]; li < c.link_begin[r + 1]; ++li) {
+      const Link& link = c.result->links[c.link_order[li]];
+      const uint32_t s = link.source;
+      if (link.kind != LinkKind::kPolygon || !is_planar(h.kind[s])) continue;
+      const Vec3f& ns = h.face_normal[h.node[s]];
+      if (!(ns.dot(n) < -0.9f)) continue;  // not parallel, or not facing x
+      const std::array<Vec3f, 3>& tri = h.corners[s];
+      const float g = ns.dot(x - tri[0]);
+      if (!(g > 0.0f) || !(g < 0.25f * w)) continue;
+      const float b = c.planar_luminance[s];
+      if (!(b * g > 0.02f * w * received)) continue;
+      if (!(point_triangle_distance(x, tri[0], tri[1], tri[2]) < w)) continue;
+      need = std::max(need, options.rim_hits * w / g);
+    }
+  return int(std::min(need, float(options.rim_max_samples)));
+}
+
 }  // namespace
 
 Rgb gather_irradiance(const GatherContext& context, const RayScene& rays, uint32_t t, uint32_t leaf, const Vec3f& x,
@@ -600,6 +652,41 @@ void cast_pending(const RayScene& rays, TileScratch& s) {
 
 }  // namespace
 
+namespace {
+
+// Pixel (px, y) again with `count` stratified samples, one by one (rim_samples): its radiance.
+Rgb rim_pixel(const Scene&, const RayScene& rays, const Camera& camera, const FcrResult& result,
+              const GatherContext& context, const GatherOptions& options, int px, int y, int count,
+              size_t& primary, size_t& visibility) {
+  const ElementHierarchy& h = result.hierarchy;
+  const CameraRays camera_rays(camera, count);
+  const uint64_t pixel = uint64_t(y) * uint64_t(camera.width) + uint64_t(px);
+  Rng camera_rng(pixel, options.seed ^ 0x72696d63616dULL);
+  Pcg32 rng(link_seed(pixel, options.seed, 0x72696d676174ULL), pixel);
+  Rgb sum = Rgb::Zero();
+  primary += size_t(count);
+  for (int i = 0; i < count; ++i) {
+    const Vec3f d = camera_rays.direction(px, y, i, camera_rng);
+    RayHit hit;
+    if (!rays.intersect(camera_rays.eye(), d, 0.0f, std::numeric_limits<float>::infinity(), hit)) continue;
+    face_the_viewer(options.twin, hit);
+    if (!hit.front_facing) continue;
+    const uint32_t t = hit.triangle;
+    const Vec3f x = camera_rays.eye() + hit.t * d;
+    const uint32_t leaf = context.leaf_at(t, x);
+    Rgb received = Rgb::Zero();
+    if (leaf != kInvalidIndex && h.face_reflectance[t].maxCoeff() > 0.0f)
+      received = gather_links(context, t, leaf, x, h.face_normal[t], options, rng, visibility,
+                              ImmediateVisibility{rays})
+                     .cwiseMax(0.0f)
+                     .cwiseMin(result.irradiance_bound);
+    sum += (h.face_emitted_radiosity[t] + h.face_reflectance[t] * received) / kPi;
+  }
+  return sum / float(count);
+}
+
+}  // namespace
+
 Image render_gather(const Scene& scene, const RayScene& rays, const Camera& camera, const FcrResult& result,
                     const GatherOptions& options, GatherStats* stats) {
   if (result.hierarchy.face_normal.size() != scene.mesh.triangle_count())
@@ -620,7 +707,10 @@ Image render_gather(const Scene& scene, const RayScene& rays, const Camera& came
   // scratch arrays stay a few hundred kB per thread whatever the sample counts.
   constexpr size_t kBatchSamples = 1024, kMaxPending = 32768;
   tbb::enumerable_thread_specific<TileScratch> scratch;
-  std::atomic<size_t> primary_total{0}, visibility_total{0};
+  std::atomic<size_t> primary_total{0}, visibility_total{0}, rim_total{0};
+  // Per pixel: the samples its near-contact rim asks for (rim_samples; ≤ spp: none), negated when
+  // one of its samples fell on an emitter.
+  std::vector<int> rim_need(size_t(camera.width) * size_t(camera.height), 0);
   tbb::parallel_for(
       tbb::blocked_range2d<int>(0, camera.height, tile, 0, camera.width, tile), [&](const tbb::blocked_range2d<int>& b) {
         TileScratch& s = scratch.local();
@@ -676,6 +766,8 @@ Image render_gather(const Scene& scene, const RayScene& rays, const Camera& came
           for (int p = 0; p < count; ++p) {
             const int px = x0 + (first + p) % tile_width, y = b.rows().begin() + (first + p) / tile_width;
             Rgb sum = Rgb::Zero();
+            int rim = 0;
+            bool emitter = false;
             for (int i = 0; i < spp; ++i) {
               const uint32_t sample = uint32_t(p * spp + i);
               if (!s.shaded[sample]) continue;
@@ -684,15 +776,64 @@ Image render_gather(const Scene& scene, const RayScene& rays, const Camera& came
               // of the scene can receive), as the solver's own faces are.
               const Rgb received = s.irradiance[sample].cwiseMax(0.0f).cwiseMin(result.irradiance_bound);
               sum += (h.face_emitted_radiosity[t] + h.face_reflectance[t] * received) / kPi;
+              if (options.rim_max_samples > spp) {
+                emitter = emitter || h.face_emitted_radiosity[t].maxCoeff() > 0.0f;
+                const Vec3f& d = s.directions[sample];
+                const Vec3f x = camera_rays.eye() + s.hits[sample].t * d;
+                const uint32_t leaf = context.leaf_at(t, x);
+                if (leaf == kInvalidIndex) continue;
+                // The pixel's width on the surface: the ray's spread to the next pixel, stretched
+                // by the obliquity (capped at 5×, grazing views).
+                const float spread = (camera_rays.direction_at(float(px) + 1.0f, float(y)) -
+                                      camera_rays.direction_at(float(px), float(y))).norm();
+                const Vec3f& n = h.face_normal[t];
+                const float w = s.hits[sample].t * spread / std::max(0.2f, std::abs(n.dot(d)));
+                rim = std::max(rim, rim_samples(context, leaf, x, n, w, s.irradiance[sample], options));
+              }
             }
+            rim_need[size_t(y) * size_t(camera.width) + size_t(px)] = emitter ? -std::max(rim, 1) : rim;
             image.set_rgb(px, y, sum / float(spp));
           }
         }
         primary_total += primary;
         visibility_total += visibility;
       });
+  // Near-contact rims (rim_samples): a pixel is sampled again when one of its samples asked for
+  // it, or when it holds an emitter (whose faces have no links to ask with: a lamp's edge pixel
+  // whose samples all fell on the lamp) next to a pixel that asked.
+  if (options.rim_max_samples > spp) {
+    const int width = camera.width, height = camera.height;
+    std::vector<int> rim_count(rim_need.size(), 0);
+    for (int y = 0; y < height; ++y)
+      for (int x = 0; x < width; ++x) {
+        const int own = rim_need[size_t(y) * width + x];
+        int need = std::abs(own);
+        if (own < 0)
+          for (int dy = -1; dy <= 1; ++dy)
+            for (int dx = -1; dx <= 1; ++dx) {
+              const int nx = x + dx, ny = y + dy;
+              if (nx >= 0 && ny >= 0 && nx < width && ny < height)
+                need = std::max(need, std::abs(rim_need[size_t(ny) * width + nx]));
+            }
+        rim_count[size_t(y) * width + x] = need > spp ? need : 0;
+      }
+    tbb::parallel_for(tbb::blocked_range<size_t>(0, rim_count.size(), 1), [&](const tbb::blocked_range<size_t>& r) {
+      size_t primary = 0, visibility = 0, pixels = 0;
+      for (size_t i = r.begin(); i != r.end(); ++i) {
+        if (rim_count[i] == 0) continue;
+        const int px = int(i % size_t(width)), y = int(i / size_t(width));
+        image.set_rgb(px, y, rim_pixel(scene, rays, camera, result, context, options, px, y, rim_count[i], primary,
+                                       visibility));
+        ++pixels;
+      }
+      primary_total += primary;
+      visibility_total += visibility;
+      rim_total += pixels;
+    });
+  }
   if (stats) {
     stats->primary_rays = primary_total;
+    stats->rim_pixels = rim_total;
     stats->visibility_rays = visibility_total;
     stats->setup_seconds = setup_seconds;
     stats->render_seconds = render.seconds();

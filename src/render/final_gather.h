@@ -69,6 +69,13 @@ struct GatherOptions {
   // instead of 3.35%; (0.02, 0.1): 35 rays, 3.6%; folding without roulette at 0.02: 25 rays, 4.9%.
   float roulette_share = 0.2f;
   int tile_size = 16;
+  // Near-contact rims (render_gather): a pixel whose footprint holds the edge of a planar source
+  // lying parallel to it, a gap g ≪ the footprint w away (a lamp hung 1 mm under a ceiling, its up
+  // side lighting a band ~g wide around its outline), is sampled again with ~rim_hits · w / g
+  // stratified samples (at most rim_max_samples) instead of pixel_samples, so that about
+  // rim_hits of them land in the band. 0: off.
+  int rim_max_samples = 1024;
+  float rim_hits = 16.0f;
   // Trace a tile's camera rays, and its visibility rays sorted by link, as 16-ray packets
   // (RayScene::intersect_packet / occluded_packet) instead of one by one. Same image either way
   // up to float summation order. Off by default: measured slower (bench_gather --compare, CPU
@@ -86,6 +93,7 @@ struct GatherOptions {
 
 struct GatherStats {
   size_t primary_rays = 0;
+  size_t rim_pixels = 0;  // pixels sampled again for a near-contact rim (GatherOptions::rim_max_samples)
   size_t visibility_rays = 0;
   double setup_seconds = 0;   // link lists, leaf lookup
   double render_seconds = 0;  // the pixel loop

@@ -86,6 +86,7 @@ DisplayResult display_solution(const Scene& scene, const RayScene& rays, const C
       GatherOptions g;
       g.pixel_samples = options.pixel_samples;
       g.rays_per_link = options.gather_rays;
+      g.rim_max_samples = options.rim_samples;
       g.seed = options.seed;
       g.twin = options.twin;
       GatherStats stats;
@@ -99,11 +100,13 @@ DisplayResult display_solution(const Scene& scene, const RayScene& rays, const C
       out.metadata.emplace_back("facerad:gather_folded_links", std::to_string(stats.folded_links));
       out.metadata.emplace_back("facerad:primary_rays", std::to_string(stats.primary_rays));
       out.metadata.emplace_back("facerad:visibility_rays", std::to_string(stats.visibility_rays));
+      out.metadata.emplace_back("facerad:gather_rim_pixels", std::to_string(stats.rim_pixels));
       const double seconds = std::max(1e-9, stats.render_seconds);
       std::snprintf(text, sizeof text, "%.2f M primary rays/s, %.2f M visibility rays/s",
                     1e-6 * double(stats.primary_rays) / seconds, 1e-6 * double(stats.visibility_rays) / seconds);
       out.statistics.push_back("gather: " + std::to_string(stats.primary_rays) + " primary, " +
-                               std::to_string(stats.visibility_rays) + " visibility rays; " + text);
+                               std::to_string(stats.visibility_rays) + " visibility rays; " + text + "; " +
+                               std::to_string(stats.rim_pixels) + " near-contact rim pixels resampled");
       break;
     }
     case DisplayMode::kSmooth:
