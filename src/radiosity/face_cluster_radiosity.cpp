@@ -50,6 +50,12 @@ constexpr uint64_t kNearProbeStream = 1;
 // the ring's view of itself past its ripples) −4.3 / −4.0%, 15.6 / 13.0%. Kept probes are most
 // probes (Cornell box: 4.19M rays at c998c10, which traced a second sample after each, 2.83M now).
 constexpr int kMinKeptProbePairs = 16;
+// visibility() redraws a near-field pair link's sample of fewer facing pairs than this at
+// kMaxRaysPerLink pairs. Measured on FcrCurvedReceiver's ring (penalty 8 / 64, five seeds of
+// link_seed's salt, with the kernel-weighted V and the near-field gain cap): worst face at most
+// 20.4 / 16.9% with it, 25.5 / 30.4% without. Redrawing every link's sample did as well on the
+// ring and cost the Cornell box +11% solve CPU (+4% this way).
+constexpr int kMinFacingPairs = 4;
 
 struct Candidate {
   uint32_t source, receiver;
@@ -217,10 +223,20 @@ class FcrSolver {
                              rng, out);
   }
 
-  // Fraction of the sample pairs that see each other. Pairs where either end's face turns away
-  // from the other point carry no light in any model, so they say nothing about occlusion and
-  // are skipped (otherwise a curved cluster would count its own back as a blocker, on top of the
-  // vector model's projected area).
+  // Fraction of the sample pairs that see each other, each pair weighted by its point-to-point
+  // kernel K_i = cosθ_s cosθ_r / (π r² + A_s/N²): V = Σ K_i v_i / Σ K_i, the share of the link's
+  // unoccluded ∫∫ G that arrives. The plain mean of v_i is that only while G and v are
+  // uncorrelated, and near contact they are not: once the splits resolve a lamp's housing, its
+  // open pairs are the near-normal ones that carry most of the light (classroom lamps' final
+  // links, V from 128 pairs: plain 3.124 W, weighted 3.180 W, Monte Carlo escape 3.219 W). The
+  // regularising A_s/N² is PointLinkPairs's (vector_transfer.h). Pairs where either end's face
+  // turns away from the other point carry no light in any model, so they say nothing about
+  // occlusion and are skipped (otherwise a curved cluster would count its own back as a blocker,
+  // on top of the vector model's projected area). A near-field pair link (`pairs`) whose sample
+  // has fewer than kMinFacingPairs facing pairs (curved clusters, most of whose faces turn away
+  // from each other) would take its whole transfer from one or two pairs, so its sample is
+  // redrawn at kMaxRaysPerLink pairs before any ray is traced (only facing pairs are traced). The
+  // choice depends on the geometry alone, not on any ray's answer, so it biases nothing.
   // rays_cast: adds the segments traced; near_rays: the near-end tests.
   // near_blocked (optional): counts the blocked pairs whose blocker lies within
   // near_contact_receiver_reach × R_r of the receiver's point (visibility.h, blocked_near_end).
@@ -238,7 +254,20 @@ class FcrSolver {
     // sample_element_by_power: near-contact sources are bright where they are hidden).
     sample_element_by_power(h_, estimate_, s, rng, std::span<SurfaceSample>(a.data(), count));
     sample(r, rng, std::span<SurfaceSample>(b.data(), count));
+    if (pairs && count < kMaxRaysPerLink) {
+      int facing = 0;
+      for (int i = 0; i < count; ++i) {
+        const Vec3f d = b[i].position - a[i].position;
+        facing += a[i].normal.dot(d) > 0.0f && b[i].normal.dot(d) < 0.0f ? 1 : 0;
+      }
+      if (facing < kMinFacingPairs) {
+        count = kMaxRaysPerLink;
+        sample_element_by_power(h_, estimate_, s, rng, std::span<SurfaceSample>(a.data(), count));
+        sample(r, rng, std::span<SurfaceSample>(b.data(), count));
+      }
+    }
     int informative = 0, visible = 0;
+    double kernel_sum = 0, kernel_open = 0;  // Σ K_i, Σ K_i v_i over the informative pairs
     std::array<uint8_t, kMaxRaysPerLink> blocked;  // the blocked pairs, for the near-end tests
     int blocked_count = 0;
     const float sample_area = PointLinkPairs::regularization_area(h_.moments[s].area_m2, count);
@@ -252,6 +281,10 @@ class FcrSolver {
       const bool open = segment_unoccluded(rays_, a[i], b[i]);
       if (pairs) pairs->add(a[i].position, a[i].normal, b[i].position, b[i].normal, open, sample_area);
       visible += open ? 1 : 0;
+      const double d2 = double(d.squaredNorm());
+      const double kernel = double(a[i].normal.dot(d)) * double(-b[i].normal.dot(d)) / (d2 * (kPiD * d2 + double(sample_area)));
+      kernel_sum += kernel;
+      kernel_open += open ? kernel : 0.0;
       if (!open) blocked[blocked_count++] = uint8_t(i);
     }
     rays_cast += size_t(informative);
@@ -267,7 +300,11 @@ class FcrSolver {
           *near_blocked_source += blocked_near_end(rays_, b[i], a[i], near_source_reach_ * h_.bounding_radius[s]) ? 1 : 0;
         }
       }
-    return informative > 0 ? float(visible) / float(informative) : 1.0f;
+    if (informative == 0 || visible == informative) return 1.0f;
+    if (visible == 0) return 0.0f;
+    // Strictly inside (0, 1), as the plain fraction is: decide() tells partly visible links apart.
+    if (kernel_sum > 0) return std::clamp(float(kernel_open / kernel_sum), 0x1p-24f, 0x1.fffffep-1f);
+    return float(visible) / float(informative);
   }
 
   Decision accept(const Candidate& c, FcrVisibilityRays& rays) const {

@@ -84,6 +84,12 @@ struct PointLinkPairs {
                                          double(receiver_area) / double(source_area)});
     direction = w;
     gain = float(form_factor * double(source_area) / (double(receiver_area) * geometry));
+    // No face can receive more than the source's radiosity from it (E ≤ π L): the solver gives a
+    // face gain · B T_s(ω̄) cosθ, so gain ≤ 1/T_s. Where ω̄ grazes both ends (adjacent clusters of
+    // a curved surface) the sampled R̂_r is a few small cosines and the gain ran to 9000 × the
+    // point law's, clamping the faces that face ω̄ a little more (FcrCurvedReceiver's ring: faces
+    // at +50%, the clamp, for two seeds in five).
+    gain = std::min(gain, float(1.0 / source_term));
     return true;
   }
 };

@@ -87,14 +87,14 @@ TEST(FcrCurvedReceiver, RingInFurnaceRoomGetsCloserToExactWhenRefined) {
     deviation[run] = power / area / 2.0 - 1.0;
     std::printf("penalty %g: %zu links, ring mean B/B* - 1 = %+.3f%%, worst face %.3f%%\n", penalties[run],
                 r.solution.stats.links, 100.0 * deviation[run], 100.0 * worst);
-    // Mean 5.5%: measured −4.9% (penalty 8) and −4.6% (64) with the point law (before the push
-    // fix −5.1% and −6.2%; −4.4% and −3.8% before this change); −3.8% and −3.1% since near
-    // cluster → cluster links take their transfer from their visibility pairs (vector_transfer.h).
-    // What remains is the ring's light from itself through its dormant self-links and the coarser
-    // links into its inner faces; 5.5% keeps 1.4 points over the worst figure seen for the
-    // visibility and pair noise (−4.1% and −3.3% with other engineers' refinement changes in the
-    // tree, up to 0.5 points apart with the kernel's regularisation). Worst face 20%: measured
-    // 11-17%, in the ripples' valleys, which see the ring itself most.
+    // Mean 5.5%: measured −3.0% (penalty 8) and −2.8% (64); over five seeds of the links' samples
+    // (link_seed's salt) −2.8..−3.1% / −2.8..−2.9%. What remains is the ring's light from itself
+    // through its dormant self-links and the coarser links into its inner faces; 5.5% keeps 2.4
+    // points over the worst of those for the visibility and pair noise. Worst face 20%: measured
+    // 14.0 / 11.9%, five seeds 14.0–20.4% / 11.8–16.9%, in the ripples' valleys, which see the ring
+    // itself most (before the kernel-weighted V, the near-field gain cap and kMinFacingPairs, one
+    // seed in five gave 44.5 / 23.3%: single faces lit by one link of outsized near-field gain), so
+    // at penalty 8 the bound has little margin.
     EXPECT_NEAR(deviation[run], 0.0, 0.055) << "penalty " << penalties[run];
     EXPECT_LE(worst, 0.20) << "penalty " << penalties[run];
   }

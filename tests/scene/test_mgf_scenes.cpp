@@ -536,23 +536,22 @@ double expect_surfaces_within_5_percent(const char* scene, const std::vector<Sur
 // the lamp, which the lamp hides, is brighter), and the lamps' direct light from −0.9% to −1.9%.
 // Reach 0 is near the path tracer partly by the housing's +3.5%; about 2% of the defaults'
 // −3..−4% is not in these links (the room's own interreflection, or the display).
-// The lamps' −1.9% is in the links' V (their B is uniform): the same links with V re-drawn from
+// The lamps' −1.9% was in the links' V (their B is uniform): the same links with V re-drawn from
 // 128 area-uniform pairs deliver 3.124 W (defaults) / 3.174 W (reach 0), with the pairs weighted
-// by the kernel cos·cos/r² 3.180 / 3.167 W: once the splits resolve the trough, the uniform-pair V
-// undercounts the open, near-normal pairs that carry most of a link's light (−1.8% here).
+// by the kernel cos·cos/r² 3.180 / 3.167 W: the uniform-pair V undercounts the open, near-normal
+// pairs that carry most of a link's light, so FcrSolver::visibility() weights its pairs by the kernel.
 // In the same room without furniture (a by-hand cut, 2048-spp path tracer) the defaults are
 // −1.6/−1.1/−1.0% (wit/lgg-bruin/lichtgrijsblauw), reach 0 +1.4/+1.8/+3.5%. There the source
 // splits also light the inside of the housings' 2 mm double walls (their twin faces): 1.81 W of the
 // 19.2 W reflected (0.02 W at reach 0), seeded by links with no informative visibility pair, which
-// get V = 1, and kept up by the twin-to-twin near links. V = 0 for those pairs ends it (0.006 W,
-// classroom links 993k → 770k) but moves no judged surface by more than 1.5% and fails
-// FcrCurvedReceiver.RingInFurnace (worst face 22.8% > 20%), so it is not in.
-// blauwerlichtgrijs is no longer a known error (lead, at bd88207): after f2cbffe (the kept probe
-// sample, −6.3 → −5.9%) and a084b17 (the gather re-evaluates near cluster links with their own
-// transfer) it is −4.3% here (wit −1.9, lichtgrijsgroenbruin −2.7, tafelbladwit −3.6,
-// lichtgrijsblauw −2.5%), and against the 8192-spp reference (seed 7) −2.1% at ε 3e-4 and −4.6% at
-// 2.5e-4 (engineer pairs' runs of HEAD): within 5% at two references and two nearby ε, by a small
-// margin. Not judged: verluchtinggrijs −10.6%, stoelleuningkleur −15.4% (small, dark).
+// get V = 1. V = 0 there (after redrawing such samples at 64 pairs) lifts every judged surface
+// (8192 spp: −1.3/−1.6/−0.4/−1.3/−0.7%) but darkens FcrCurvedReceiver's ring valleys (worst face
+// 21.0% > 20%: the few faces of a curved receiver that do face the source lose their light), so
+// it is not in. Figures (wit / lichtgrijsgroenbruin / blauwerlichtgrijs / tafelbladwit /
+// lichtgrijsblauw), this test: −2.4/−1.9/−3.4/−4.0/−2.6%; against the 8192-spp reference (seed 7)
+// at ε 3e-4 −2.9/−2.3/−1.1/−2.7/−1.9%, at 2.5e-4 −2.4/−2.4/−2.5/−2.3/−3.5% (plain V:
+// −2.3/−3.2/−2.1/−2.3/−1.9%, −3.8/−3.8/−3.8/−2.2/−4.1%); the links' sample seeds alone move a
+// surface by up to 1.5 points. Not judged: verluchtinggrijs −8.9%, stoelleuningkleur −3.9% here.
 TEST(MgfCompare, ClassroomFcrMatchesThePathTracerPerSurface) {
   REQUIRE_SHARED_MGF();
   double fcr_seconds = 0, path_seconds = 0;
