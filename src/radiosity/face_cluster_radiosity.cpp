@@ -318,12 +318,13 @@ class FcrSolver {
     // still accepted, as a dormant link: it is re-evaluated in later rounds at a smaller ε, where
     // its children may well carry light. Dropping it for good would bias the solution low (a
     // coarse link with few rays is often V = 0 by chance).
-    // Its light is not lost to the solution: V is an unbiased sampled fraction, so the partly open
-    // samples carry what the V = 0 ones miss. Corridor, ε 2e-4, 16 rays, every link re-sampled by
-    // 64 fresh rays (another stream, same transfer): the non-null V = 0 links would give the floor
-    // 29.9 (1.1% of its 2630), the live links' own V gives it 27.6 more than the fresh V: +0.1% net
-    // (−0.1 / +0.2% at ε 3e-4 / 1.5e-4, 0.0% at 64 rays). Reviving them in the solver would count
-    // that light twice; a gather that re-traces the live links does lose it.
+    // Its light is not lost to the solution: V is a sampled fraction (kernel-weighted, a ratio
+    // estimator), so the partly open samples carry what the V = 0 ones miss. Corridor, ε 2e-4, 16
+    // rays, every link re-sampled by 64 fresh rays (another stream, same transfer): the non-null
+    // V = 0 links would give the floor 29.8 (1.1% of its 2619), the live links' own V gives it 25.6
+    // more than the fresh V: +0.2% net (−0.3 / +0.3% at ε 3e-4 / 1.5e-4, 0.0% at 64 rays). Reviving
+    // them in the solver would count that light twice; a gather that re-traces the live links does
+    // lose it.
     PointLinkPairs pairs;
     const bool near_field = wants_pairs(c.source, c.receiver);
     const float v = visibility(c.source, c.receiver, rays_for(c.source, c.receiver), rays.link, rays.near_end, nullptr,
