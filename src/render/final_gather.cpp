@@ -559,6 +559,32 @@ float point_triangle_distance(const Vec3f& p, const Vec3f& a, const Vec3f& b, co
   return std::min({segment(a, b), segment(b, c), segment(c, a)});
 }
 
+// The links that can light a rim (rim_samples): per receiver element e, candidates[begin[e] ..
+// begin[e + 1]) are its links (traced and folded) from a lit planar source facing e's own plane
+// from a parallel one (any for a cluster receiver, whose faces turn). Built once per image, so a
+// sample walks a handful of links instead of all of them (the Cornell box's gather: +9% CPU).
+struct RimCandidates {
+  std::vector<uint32_t> begin, links;
+};
+RimCandidates rim_candidates(const GatherContext& c) {
+  const ElementHierarchy& h = c.result->hierarchy;
+  RimCandidates out;
+  const size_t ne = c.link_begin.size() - 1;
+  out.begin.assign(ne + 1, 0);
+  for (size_t e = 0; e < ne; ++e) {
+    out.begin[e] = uint32_t(out.links.size());
+    for (uint32_t li = c.link_begin[e]; li < c.link_begin[e + 1]; ++li) {
+      const Link& link = c.result->links[c.link_order[li]];
+      const uint32_t s = link.source;
+      if (link.kind != LinkKind::kPolygon || !is_planar(h.kind[s]) || !(c.planar_luminance[s] > 0.0f)) continue;
+      if (is_planar(h.kind[e]) && !(h.face_normal[h.node[s]].dot(h.face_normal[h.node[e]]) < -0.9f)) continue;
+      out.links.push_back(c.link_order[li]);
+    }
+  }
+  out.begin[ne] = uint32_t(out.links.size());
+  return out;
+}
+
 // Camera samples a pixel needs for a near-contact rim at its sample x (unit normal n, footprint
 // w: the pixel's width on the surface there, irradiance E): 0 when none. A planar source facing x
 // from a parallel plane a gap g ≪ w away (a lamp's up side 1 mm under the ceiling) lights a band
@@ -569,23 +595,20 @@ float point_triangle_distance(const Vec3f& p, const Vec3f& a, const Vec3f& b, co
 // hit reads ~B/2 (a hospital ceiling pixel read 6× its path-traced value; MgfCompare). About
 // rim_hits · w/g samples put ~rim_hits in the band. Only where the band matters: B·g/(2w) over 1%
 // of E. Tested against the exact pixel integrals: tests/render/test_gather_near_contact_rim.cpp.
-int rim_samples(const GatherContext& c, uint32_t leaf, const Vec3f& x, const Vec3f& n, float w, const Rgb& irradiance,
-                const GatherOptions& options) {
+int rim_samples(const GatherContext& c, const RimCandidates& candidates, uint32_t leaf, const Vec3f& x,
+                const Vec3f& n, float w, const Rgb& irradiance, const GatherOptions& options) {
   const ElementHierarchy& h = c.result->hierarchy;
   const float received = luminance(irradiance.cwiseMax(0.0f));
   float need = 0.0f;
   for (uint32_t r = leaf; r != kInvalidIndex; r = h.parent[r])
-    for (uint32_t li = c.link_begin[r]; li < c.link_begin[r + 1]; ++li) {
-      const Link& link = c.result->links[c.link_order[li]];
-      const uint32_t s = link.source;
-      if (link.kind != LinkKind::kPolygon || !is_planar(h.kind[s])) continue;
+    for (uint32_t i = candidates.begin[r]; i < candidates.begin[r + 1]; ++i) {
+      const uint32_t s = c.result->links[candidates.links[i]].source;
       const Vec3f& ns = h.face_normal[h.node[s]];
       if (!(ns.dot(n) < -0.9f)) continue;  // not parallel, or not facing x
       const std::array<Vec3f, 3>& tri = h.corners[s];
       const float g = ns.dot(x - tri[0]);
       if (!(g > 0.0f) || !(g < 0.25f * w)) continue;
-      const float b = c.planar_luminance[s];
-      if (!(b * g > 0.02f * w * received)) continue;
+      if (!(c.planar_luminance[s] * g > 0.02f * w * received)) continue;
       if (!(point_triangle_distance(x, tri[0], tri[1], tri[2]) < w)) continue;
       need = std::max(need, options.rim_hits * w / g);
     }
@@ -711,6 +734,7 @@ Image render_gather(const Scene& scene, const RayScene& rays, const Camera& came
   // Per pixel: the samples its near-contact rim asks for (rim_samples; ≤ spp: none), negated when
   // one of its samples fell on an emitter.
   std::vector<int> rim_need(size_t(camera.width) * size_t(camera.height), 0);
+  const RimCandidates rim_links = options.rim_max_samples > spp ? rim_candidates(context) : RimCandidates{};
   tbb::parallel_for(
       tbb::blocked_range2d<int>(0, camera.height, tile, 0, camera.width, tile), [&](const tbb::blocked_range2d<int>& b) {
         TileScratch& s = scratch.local();
@@ -788,7 +812,7 @@ Image render_gather(const Scene& scene, const RayScene& rays, const Camera& came
                                       camera_rays.direction_at(float(px), float(y))).norm();
                 const Vec3f& n = h.face_normal[t];
                 const float w = s.hits[sample].t * spread / std::max(0.2f, std::abs(n.dot(d)));
-                rim = std::max(rim, rim_samples(context, leaf, x, n, w, s.irradiance[sample], options));
+                rim = std::max(rim, rim_samples(context, rim_links, leaf, x, n, w, s.irradiance[sample], options));
               }
             }
             rim_need[size_t(y) * size_t(camera.width) + size_t(px)] = emitter ? -std::max(rim, 1) : rim;
