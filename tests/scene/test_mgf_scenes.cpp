@@ -649,11 +649,11 @@ TEST(MgfCompare, ClassroomFcrMatchesThePathTracerPerSurface) {
 // tail that 1024 samples do not show in their variance). So a pass here needs fcr's own error
 // well inside 5%: through this test's reference 3e-4 gives +1.1/−2.6/−0.1% (creme_paint's −0.1%
 // is luck: −4.8% against the 8192-spp ones) and 2e-4 gives +2.7/−0.3/+2.8%, within 5% against
-// all three references. plafond, not judged here (±3.3% at 1024 spp; +2.0% through it): against
-// the 8192-spp references +1.7/+2.3%, +3.2/+3.8%, +5.6/+6.2% at ε 3e-4 / 2e-4 / 1e-4 (was
-// +12.4..+16.9%: one pixel, on the band ~1 mm wide that its lamp's up side lights around the
+// all three references. plafond, not judged here (±3.3% at 1024 spp): against the 8192-spp
+// references +2.7/+3.3%, +4.4/+5.0%, +5.2/+5.8% at ε 3e-4 / 2e-4 / 1e-4 (--rim-samples 0 at 2e-4:
+// +15.2/+15.9%: one pixel, on the band ~1 mm wide that its lamp's up side lights around the
 // lamp's outline, read 6× the path tracer from one gather sample in the band; such pixels are
-// now resampled, GatherNearContactRim). Left: the chair backs (stoelleuningkleur, 43 px), −6..−12%.
+// now resampled, GatherNearContactRim). Left: the chair backs (stoelleuningkleur, 43 px), −4..−10%.
 TEST(MgfCompare, HospitalFcrMatchesThePathTracerPerSurface) {  // as the classroom
   REQUIRE_SHARED_MGF();
   // hosp.mgf (the README's scene) with grey stand-ins for the ../Materials libraries it includes
