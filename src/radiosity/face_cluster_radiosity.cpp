@@ -249,7 +249,7 @@ class FcrSolver {
                    uint64_t stream = 0) const {
     if (count <= 0) return 1.0f;
     std::array<SurfaceSample, kMaxRaysPerLink> a, b;
-    Pcg32 rng(link_seed(s, r), stream);
+    Pcg32 rng(link_seed(s, r, options_.link_seed_salt), stream);
     // The source's points by power where its children know it (visibility.h,
     // sample_element_by_power: near-contact sources are bright where they are hidden).
     sample_element_by_power(h_, estimate_, s, rng, std::span<SurfaceSample>(a.data(), count));

@@ -9,6 +9,7 @@
 // early rounds are cheap and their solution feeds the radiosity estimates of the later ones.
 #pragma once
 #include <algorithm>
+#include <cstdint>
 #include <limits>
 #include <span>
 #include <vector>
@@ -109,6 +110,11 @@ struct FcrOptions {
   // each other (a curved object's light from itself: knot in a furnace −6.1% → −2.6%; museum 10k
   // statues −3.0..−7.8% → +0.7..−4.8% against the path tracer). false: the point law everywhere.
   bool near_field_point_links = true;
+  // Salt of the per-link sample seeds (visibility.h, link_seed): every link's visibility pairs
+  // are drawn from link_seed(s, r, salt), so a solve is reproducible for a given salt and another
+  // salt is an independent draw of all of them. 0: the default seeds. Tests that judge a
+  // sampling-noise-limited figure run several salts (test_fcr_curved_receiver.cpp).
+  uint64_t link_seed_salt = 0;
   int multigrid_levels = 3;
   int max_rounds = 16;
   // A solve stops when the reflected power changes between sweeps by less than this fraction of
