@@ -74,7 +74,13 @@ struct GatherOptions {
   // side lighting a band ~g wide around its outline), is sampled again with ~rim_hits · w / g
   // stratified samples (at most rim_max_samples) instead of pixel_samples, so that about
   // rim_hits of them land in the band. 0: off.
-  int rim_max_samples = 1024;
+  // The cost is these samples (each a full gather), not the check on every sample (+1.6%).
+  // Hospital 320 × 240 at ε 1e-3, 253 rim pixels, CPU-s: 8.60 off, 11.59 at a cap of 1024, 9.27
+  // at 256. Most of its rim pixels ask for w/g > 64 (oblique footprints, thin gaps), so the cap,
+  // not rim_hits, sets their count; 256 moved MgfCompare's hospital and office ceilings by at
+  // most 0.2 points (two seeds), 128 by up to 2.5. rim_hits 16 keeps GatherNearContactRim's worst
+  // rim pixel at 4-8% (8: 11-19%, 4: 15-33%; bound 15%); its pixels ask for ~210, under the cap.
+  int rim_max_samples = 256;
   float rim_hits = 16.0f;
   // Trace a tile's camera rays, and its visibility rays sorted by link, as 16-ray packets
   // (RayScene::intersect_packet / occluded_packet) instead of one by one. Same image either way

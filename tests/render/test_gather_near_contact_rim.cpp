@@ -160,8 +160,10 @@ TEST(GatherNearContactRim, CeilingPixelsAroundALampHungOneMillimetreBelowMatchTh
               "path tracer %+.2f%% (%.1f%%)\n",
               band.size(), rim, 100 * (sum.fcr / sum.exact - 1), 100 * worst.fcr, 100 * (sum.old / sum.exact - 1),
               100 * worst.old, 100 * (sum.pt / sum.exact - 1), 100 * worst.pt);
-  // Measured (seeds 0, 2-6 of the gather): band −0.76..+0.14%, worst rim pixel 4.3-7.6%; each
-  // rim pixel gets ~16 samples in the band (rim_hits), stratified. Bounds about twice that.
+  // Measured (gather seeds 0-5): band −0.76..+0.09%, worst rim pixel 4.3-7.6%; each rim pixel
+  // gets ~16 samples in the band (rim_hits 16: ~210 samples, under the cap rim_max_samples 256,
+  // so the same figures at 1024), stratified. Bounds about twice that. Fewer fail the 15%:
+  // rim_hits 8 10.7-19.2%, 4 14.6-32.5%; the cap at 128, 9.0-11.1% (too thin a margin).
   EXPECT_NEAR(sum.fcr / sum.exact, 1.0, 0.02);
   EXPECT_LT(worst.fcr, 0.15);
   // Without the resampling the rim pixels' 4 samples hit the band or miss it: 91-145% off (the
