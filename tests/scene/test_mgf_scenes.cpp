@@ -323,9 +323,15 @@ PathTraced read_path_traced(const fs::path& exr) {
 }
 
 // Per-surface means of a path-traced image rendered at `spp`, and of `fcr` when given, over the
-// pixels whose centre and four points near its corners all see the same side of the same
-// material (so a pixel never mixes surfaces), grouped by material and side, emitters left out
-// (both methods show Le exactly).
+// pixels whose 8 × 8 grid of sub-pixel points all see the same side of the same material (so a
+// pixel never mixes surfaces), grouped by material and side, emitters left out (both methods show
+// Le exactly). Why 8 × 8 and not the centre and four corners: a pixel holding a sliver of a lamp
+// (the hospital's dress-room lamp covers 1.9% of ceiling pixel (37, 5), radiance 7.9 against the
+// ceiling's 0.045) passed that check, and the path tracer integrates the sliver while fcr's 4
+// display samples hit or miss it (engineer ceilsol: 2 of the hospital's 154 ceiling pixels, 3 of
+// 861 in a corridor view looking up). A sliver under 1/64 of a pixel can still pass: beside the
+// hospital's lamp (175× the ceiling) it adds at most 2.7 ceiling values to that pixel, 1.8% of a
+// 150-pixel surface's mean, where fcr's gather, resampling rim pixels, mostly sees it too.
 std::vector<SurfaceMeans> surface_means(const Scene& scene, const RayScene& rays, const Camera& camera,
                                         const PathTraced& pt, int spp, const Image& fcr = Image()) {
   const int w = camera.width, h = camera.height;
@@ -341,10 +347,11 @@ std::vector<SurfaceMeans> surface_means(const Scene& scene, const RayScene& rays
     for (int x = 0; x < w; ++x) {
       uint32_t material = kInvalidIndex;
       bool front = true, same = true;
-      const float offsets[5][2] = {{0.5f, 0.5f}, {0.1f, 0.1f}, {0.9f, 0.1f}, {0.1f, 0.9f}, {0.9f, 0.9f}};
-      for (const auto& o : offsets) {
+      constexpr int kGrid = 8;
+      for (int k = 0; k < kGrid * kGrid && same; ++k) {
+        const float u = (float(k % kGrid) + 0.5f) / kGrid, v = (float(k / kGrid) + 0.5f) / kGrid;
         RayHit hit;
-        if (!rays.intersect(camera.eye, camera.ray_direction(float(x) + o[0], float(y) + o[1]), 0.0f, inf, hit)) {
+        if (!rays.intersect(camera.eye, camera.ray_direction(float(x) + u, float(y) + v), 0.0f, inf, hit)) {
           same = false;
           break;
         }
@@ -548,8 +555,10 @@ double expect_surfaces_within_5_percent(const char* scene, const std::vector<Sur
 // (8192 spp: −1.3/−1.6/−0.4/−1.3/−0.7%) but darkens FcrCurvedReceiver's ring valleys (worst face
 // 21.0% > 20%: the few faces of a curved receiver that do face the source lose their light), so
 // it is not in. Figures (wit / lichtgrijsgroenbruin / blauwerlichtgrijs / tafelbladwit /
-// lichtgrijsblauw), this test: −2.4/−1.9/−3.4/−4.0/−2.6%; against the 8192-spp reference (seed 7)
-// at ε 3e-4 −2.9/−2.3/−1.1/−2.7/−1.9%, at 2.5e-4 −2.4/−2.4/−2.5/−2.3/−3.5% (plain V:
+// lichtgrijsblauw), this test: −2.5/−1.9/−4.7/−3.9/−2.4% (−2.4/−1.9/−3.4/−4.0/−2.6% before
+// surface_means' 8 × 8 pixel rule, which leaves out 6 of blauwerlichtgrijs's 219 pixels that hold
+// a sliver of another surface: the tightest margin of the MGF tests, 0.3 points); against the
+// 8192-spp reference (seed 7) at ε 3e-4 −2.9/−2.3/−1.1/−2.7/−1.9%, at 2.5e-4 −2.4/−2.4/−2.5/−2.3/−3.5% (plain V:
 // −2.3/−3.2/−2.1/−2.3/−1.9%, −3.8/−3.8/−3.8/−2.2/−4.1%); the links' sample seeds alone move a
 // surface by up to 1.5 points. Not judged: verluchtinggrijs −8.9%, stoelleuningkleur −3.9% here.
 TEST(MgfCompare, ClassroomFcrMatchesThePathTracerPerSurface) {
