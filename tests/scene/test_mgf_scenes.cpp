@@ -596,8 +596,10 @@ TEST(MgfCompare, OfficeFcrMatchesThePathTracerPerSurface) {
 // lamps (+57%), and links into the pillar's curved clusters deliver −20% at every ε.
 // Figures (HEAD 9db300e; ±: the reference's error): vloer +2.4% (±0.33%), achterwit −2.5%
 // (±0.22%), rood +3.2% (±0.59%); not judged plafond −3.0%.
-// Open (issue 8): the floor is +2.4% through the gather but −5.4% in the flat solution (the
-// ceiling, seen from the floor, is −11.5% flat: its own radiosity, not lost links). Re-evaluating
+// Open (issue 8): the floor is +2.4% through the gather but −5.4% in the flat solution. (The
+// ceiling seen from the floor reads −11.5% flat, but that is the flat display's 4 samples
+// missing the bright bands beside the lamps: its pixels more than 0.2 m from a lamp are −3.6% flat
+// at 4 or 256 samples and −3.7% gathered; engineer ceilsol, issue-8 notes.) Re-evaluating
 // near links at the pixel from the source's faces puts rood within 1.5% at all three ε but has a
 // heavy tail and exposes those deficits: not landed. Analysis: git log --
 // tests/scene/test_mgf_scenes.cpp and the issue-8 notes.
