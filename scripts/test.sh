@@ -99,6 +99,10 @@ sanitizer_skips=(
   # 30 s: the volume hierarchy on the Cornell box: VolumeClustering.FurnaceEveryLeaf* (same solver)
   # and .TreeCoversEveryFaceWithNestedRangesAndBoxes.
   'VolumeClustering\.CornellSurfaceMeansMatchThePathTracer'
+  # 124 s (fresh clone of 7b89700, 7.5 s in Release): the ring in a furnace room at five link
+  # seeds and two penalties: FcrCurvedReceiver.KnotInFurnaceRoomIsNotDark and
+  # GatherCurvedReceiver.* run the same near-field pair links into curved cluster receivers.
+  'FcrCurvedReceiver\.RingInFurnaceRoomGetsCloserToExactWhenRefined'
 )
 skip_regex="^($(IFS='|'; echo "${sanitizer_skips[*]}"))\$"
 skipped="${#sanitizer_skips[@]} physics-accuracy runs skipped"
