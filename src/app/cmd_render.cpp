@@ -65,7 +65,7 @@ struct RenderSettings {
   std::string display;
   int pixel_samples = 0;
   int gather_rays = 1;
-  int rim_samples = 256;
+  int rim_samples = DisplayOptions{}.rim_samples;
   float crease_angle_deg = 30.0f;
   std::string aov;
   size_t aov_clusters = 64;

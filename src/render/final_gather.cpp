@@ -678,10 +678,8 @@ void cast_pending(const RayScene& rays, TileScratch& s) {
 namespace {
 
 // Pixel (px, y) again with `count` stratified samples, one by one (rim_samples): its radiance.
-Rgb rim_pixel(const Scene&, const RayScene& rays, const Camera& camera, const FcrResult& result,
-              const GatherContext& context, const GatherOptions& options, int px, int y, int count,
-              size_t& primary, size_t& visibility) {
-  const ElementHierarchy& h = result.hierarchy;
+Rgb rim_pixel(const RayScene& rays, const Camera& camera, const GatherContext& context, const GatherOptions& options,
+              int px, int y, int count, size_t& primary, size_t& visibility) {
   const CameraRays camera_rays(camera, count);
   const uint64_t pixel = uint64_t(y) * uint64_t(camera.width) + uint64_t(px);
   Rng camera_rng(pixel, options.seed ^ 0x72696d63616dULL);
@@ -694,16 +692,7 @@ Rgb rim_pixel(const Scene&, const RayScene& rays, const Camera& camera, const Fc
     if (!rays.intersect(camera_rays.eye(), d, 0.0f, std::numeric_limits<float>::infinity(), hit)) continue;
     face_the_viewer(options.twin, hit);
     if (!hit.front_facing) continue;
-    const uint32_t t = hit.triangle;
-    const Vec3f x = camera_rays.eye() + hit.t * d;
-    const uint32_t leaf = context.leaf_at(t, x);
-    Rgb received = Rgb::Zero();
-    if (leaf != kInvalidIndex && h.face_reflectance[t].maxCoeff() > 0.0f)
-      received = gather_links(context, t, leaf, x, h.face_normal[t], options, rng, visibility,
-                              ImmediateVisibility{rays})
-                     .cwiseMax(0.0f)
-                     .cwiseMin(result.irradiance_bound);
-    sum += (h.face_emitted_radiosity[t] + h.face_reflectance[t] * received) / kPi;
+    sum += gather_radiance(context, rays, hit.triangle, camera_rays.eye() + hit.t * d, options, rng, visibility);
   }
   return sum / float(count);
 }
@@ -792,6 +781,11 @@ Image render_gather(const Scene& scene, const RayScene& rays, const Camera& came
             Rgb sum = Rgb::Zero();
             int rim = 0;
             bool emitter = false;
+            // The pixel's angular width (rim_samples): the ray's spread to the next pixel.
+            const float spread = options.rim_max_samples > spp
+                                     ? (camera_rays.direction_at(float(px) + 1.0f, float(y)) -
+                                        camera_rays.direction_at(float(px), float(y))).norm()
+                                     : 0.0f;
             for (int i = 0; i < spp; ++i) {
               const uint32_t sample = uint32_t(p * spp + i);
               if (!s.shaded[sample]) continue;
@@ -806,10 +800,8 @@ Image render_gather(const Scene& scene, const RayScene& rays, const Camera& came
                 const Vec3f x = camera_rays.eye() + s.hits[sample].t * d;
                 const uint32_t leaf = context.leaf_at(t, x);
                 if (leaf == kInvalidIndex) continue;
-                // The pixel's width on the surface: the ray's spread to the next pixel, stretched
-                // by the obliquity (capped at 5×, grazing views).
-                const float spread = (camera_rays.direction_at(float(px) + 1.0f, float(y)) -
-                                      camera_rays.direction_at(float(px), float(y))).norm();
+                // The pixel's width on the surface: its spread at the hit's distance, stretched by
+                // the obliquity (capped at 5×, grazing views).
                 const Vec3f& n = h.face_normal[t];
                 const float w = s.hits[sample].t * spread / std::max(0.2f, std::abs(n.dot(d)));
                 rim = std::max(rim, rim_samples(context, rim_links, leaf, x, n, w, s.irradiance[sample], options));
@@ -846,7 +838,7 @@ Image render_gather(const Scene& scene, const RayScene& rays, const Camera& came
       for (size_t i = r.begin(); i != r.end(); ++i) {
         if (rim_count[i] == 0) continue;
         const int px = int(i % size_t(width)), y = int(i / size_t(width));
-        image.set_rgb(px, y, rim_pixel(scene, rays, camera, result, context, options, px, y, rim_count[i], primary,
+        image.set_rgb(px, y, rim_pixel(rays, camera, context, options, px, y, rim_count[i], primary,
                                        visibility));
         ++pixels;
       }

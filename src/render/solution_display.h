@@ -51,7 +51,7 @@ struct DisplayOptions {
   DisplayMode mode = DisplayMode::kGather;
   int pixel_samples = 1;         // stratified camera samples per pixel (all modes)
   int gather_rays = 1;           // gather: visibility rays per link per sample
-  int rim_samples = 256;         // gather: most samples for a near-contact rim pixel (GatherOptions::rim_max_samples)
+  int rim_samples = GatherOptions{}.rim_max_samples;  // gather: most samples for a near-contact rim pixel
   float crease_angle_deg = 30;   // smooth: no averaging across sharper creases
   uint64_t seed = 0;
   AovRequest aov;
