@@ -300,6 +300,14 @@ class FcrSolver {
           *near_blocked_source += blocked_near_end(rays_, b[i], a[i], near_source_reach_ * h_.bounding_radius[s]) ? 1 : 0;
         }
       }
+    // No facing pair at all (informative == 0): the sample says nothing about occlusion, and V = 1
+    // (the model's transfer) is the better guess than 0. Near-field pair links get no light from
+    // such a sample anyway (make_link: gain 0); for the rest, V = 0 here darkened
+    // FcrCurvedReceiver's ring (worst face of the salts' mean B 12.7 / 10.8% → 20.0 / 21.7%; 15.5
+    // / 17.0% when first redrawn at kMaxRaysPerLink pairs) and the classroom's ventilation grilles
+    // (verluchtinggrijs −8.6 → −9.9%, 8192-spp reference), and lifted no judged classroom surface
+    // beyond the link seeds' noise: the lamp housings' 2 mm double walls it closes take 0.027 W of
+    // the classroom's 14.9 W reflected (abf336d, ε 3e-4).
     if (informative == 0 || visible == informative) return 1.0f;
     if (visible == 0) return 0.0f;
     // Strictly inside (0, 1), as the plain fraction is: decide() tells partly visible links apart.
