@@ -550,18 +550,18 @@ TEST(MgfCompare, HospitalFcrMatchesThePathTracerPerSurface) {  // as the classro
 // now −14.6%; 22% is the worst plus ~4 points. It is the inner face of the desk's rear modesty
 // panel (x = −2.118, facing +x) in the knee hole under the desktop. Its direct light is right
 // through the gather; its indirect light stays ~11% short from ε 1e-4 down. The solution round
-// the knee hole converges slowly (an exact gather of the leaves' radiosities at the panel's points:
-// −13 / −10 / −2.8% at ε 1e-3 / 3e-4 / 1e-4; darkest the rug under the desk, −14 / −8%, and the
-// desk's inner side), and the links deliver 6-8% less than that: near links out of VOLUME
-// nodes (the desk's parts) whose bounding spheres overlap the panel's, where the centroid's
+// the knee hole converges slowly (the leaves' radiosities gathered at the panel's points against
+// the path tracer along the same 512 directions: −13 / −10 / −8% at ε 1e-3 / 3e-4 / 1e-4; the rug
+// under the desk −14 / −8 / −5%), and the links deliver 7-10% less than that: near links out of
+// VOLUME nodes (the desk's parts) whose bounding spheres overlap the panel's, where the centroid's
 // direction and distance say nothing about a face turned across them, bring 0.0019 of the 0.0036
-// their faces send (ε 3e-4). Splitting such pairs (bound × 64 > ε), the larger end first, moves
-// the loss: a split receiver lowers every bound into it, so its other links come from coarser
-// sources (office ceiling at 1e-3: its light through volume-node links, which deliver ~0.75 of
-// it, 0.0053 → 0.0089; ceiling −2.0 → −5.3% against 8192 spp; classroom wit +44%); splitting
-// only the volume end leaves ypine −9.5..−14% and classroom blauwerlichtgrijs −6.0%. A near
-// transfer of their own from their visibility pairs counts bright faces twice (drawn by power:
-// corridor rood +26.8%) or is too noisy per link (scalar, pairs weighted by 1/p: +35%; 7c4b5c1).
+// their faces send (ε 3e-4). Splitting such pairs (bound × 64 > ε), the larger end first, moves the
+// loss: a split receiver lowers every bound into it, so its other links come from coarser sources
+// (office ceiling at 1e-3: its light through volume-node links, which deliver ~0.75 of it, 0.0053 →
+// 0.0089; ceiling −2.0 → −5.3% against 8192 spp; classroom wit +44%); splitting only the volume end
+// leaves ypine −9.5..−14% and classroom blauwerlichtgrijs −6.0%. A near transfer of their own from
+// their visibility pairs counts bright faces twice (drawn by power: corridor rood +26.8%) or is too
+// noisy per link (scalar, pairs weighted by 1/p: +35%; 7c4b5c1).
 // Figures (HEAD 9db300e; ±: the reference's error): wall_grey −1.1% (±0.17%), ceiling_white
 // −2.3% (±0.54%), rug_weave −4.0% (±0.12%: the tightest margin here), ypine −14.6% (38 px,
 // ±1.22%); not judged (< 30 px): zpine, xpine, orange_plastic, orange_vinyl, cushion_material.
