@@ -54,17 +54,16 @@ SurfaceSample make_sample(const TriangleMesh& mesh, uint32_t t, float u1, float 
 // The point u1 ∈ [0, 1) of the area CDF of `triangles` (cumulative_area[k]: the area up to and
 // including triangles[k], from area_before): the first triangle whose cumulative area exceeds the
 // target, and the position of the target inside it reused as that triangle's own u1, so the
-// sample stays uniform over the whole set.
-// The triangle slot and its own u1 for sample_by_cumulative_area (below), without touching the
-// mesh, so that a caller can fetch the chosen triangles' corners for several samples at once.
+// sample stays uniform over the whole set. The slot is found without touching the mesh, so that
+// a caller can fetch the chosen triangles' corners for several samples at once.
 struct AreaSlot {
   size_t k;
   float local;
 };
-AreaSlot locate_by_cumulative_area(size_t triangle_count, std::span<const double> cumulative_area,
-                                   double area_before, double u1) {
-  const double target = area_before + u1 * (cumulative_area.back() - area_before);
-  size_t k = size_t(std::upper_bound(cumulative_area.begin(), cumulative_area.end(), target) - cumulative_area.begin());
+// The slot of the target's triangle, k = the first index with target < cumulative_area[k]
+// (std::upper_bound's, by the same comparisons), and the target's place inside it.
+AreaSlot slot_of(size_t k, size_t triangle_count, std::span<const double> cumulative_area, double area_before,
+                 double target) {
   k = std::min(k, triangle_count - 1);
   const double start = k == 0 ? area_before : cumulative_area[k - 1];
   const double width = cumulative_area[k] - start;
@@ -72,12 +71,37 @@ AreaSlot locate_by_cumulative_area(size_t triangle_count, std::span<const double
   return {k, std::min(local, 0x1.fffffep-1f)};
 }
 
-SurfaceSample sample_by_cumulative_area(const TriangleMesh& mesh, std::span<const uint32_t> triangles,
-                                        std::span<const double> cumulative_area, double area_before, double u1,
-                                        float u2) {
-  const AreaSlot s = locate_by_cumulative_area(triangles.size(), cumulative_area, area_before, u1);
-  return make_sample(mesh, triangles[s.k], s.local, u2);
+double area_target(std::span<const double> cumulative_area, double area_before, double u1) {
+  return area_before + u1 * (cumulative_area.back() - area_before);
 }
+
+// Several samples' searches of area prefixes (query j: the first k with target[j] < prefix[j][k]),
+// run in lockstep without a branch on the targets. Why: over a big cluster every step of a lone
+// search is a cache miss that waits for the one before (and, branchy, a mispredicted branch: perf,
+// bench_fcr's lit room 30k, std::upper_bound 10% of the run); in lockstep the steps of the batch's
+// searches are independent loads whose misses overlap. The indices are std::upper_bound's.
+constexpr uint32_t kSearchBatch = 16;
+void upper_bound_batch(const std::span<const double>* prefix, const double* target, uint32_t m, size_t* k) {
+  const double* base[kSearchBatch];
+  size_t len[kSearchBatch];
+  for (uint32_t j = 0; j < m; ++j) {
+    base[j] = prefix[j].data();
+    len[j] = prefix[j].size();
+  }
+  for (bool more = true; more;) {
+    more = false;
+    for (uint32_t j = 0; j < m; ++j) {
+      if (len[j] <= 1) continue;
+      const size_t half = len[j] / 2;
+      base[j] = target[j] < base[j][half] ? base[j] : base[j] + half;
+      len[j] -= half;
+      more = true;
+    }
+  }
+  for (uint32_t j = 0; j < m; ++j)
+    k[j] = prefix[j].empty() ? 0 : size_t(base[j] - prefix[j].data()) + (target[j] < *base[j] ? 0 : 1);
+}
+
 
 }  // namespace
 
@@ -111,11 +135,31 @@ void sample_triangles_by_area(const TriangleMesh& mesh, std::span<const uint32_t
                               std::span<SurfaceSample> out) {
   if (out.empty() || triangles.empty()) return;
   StratifiedPattern pattern(uint32_t(out.size()), rng);
-  for (uint32_t i = 0; i < out.size(); ++i) {
-    double u1;
-    float u2;
-    pattern.point(i, rng, u1, u2);
-    out[i] = sample_by_cumulative_area(mesh, triangles, cumulative_area, area_before, u1, u2);
+  // In batches (sample_element_by_power's, below): the batch's searches in lockstep, then its
+  // triangles' corners fetched together. The points are the same as one at a time.
+  std::span<const double> prefix[kSearchBatch];
+  double target[kSearchBatch];
+  float second[kSearchBatch];
+  size_t k[kSearchBatch];
+  uint32_t triangle[kSearchBatch];
+  for (uint32_t i0 = 0; i0 < out.size(); i0 += kSearchBatch) {
+    const uint32_t m = std::min<uint32_t>(kSearchBatch, uint32_t(out.size()) - i0);
+    for (uint32_t j = 0; j < m; ++j) {
+      double u1;
+      pattern.point(i0 + j, rng, u1, second[j]);
+      prefix[j] = cumulative_area;
+      target[j] = area_target(cumulative_area, area_before, u1);
+    }
+    upper_bound_batch(prefix, target, m, k);
+    AreaSlot slot[kSearchBatch];
+    for (uint32_t j = 0; j < m; ++j) {
+      slot[j] = slot_of(k[j], triangles.size(), cumulative_area, area_before, target[j]);
+      triangle[j] = triangles[slot[j].k];
+      __builtin_prefetch(&mesh.indices[3 * size_t(triangle[j])]);
+    }
+    for (uint32_t j = 0; j < m; ++j)
+      for (int c = 0; c < 3; ++c) __builtin_prefetch(&mesh.positions[mesh.indices[3 * size_t(triangle[j]) + c]]);
+    for (uint32_t j = 0; j < m; ++j) out[i0 + j] = make_sample(mesh, triangle[j], slot[j].local, second[j]);
   }
 }
 
@@ -123,19 +167,31 @@ void sample_element_by_power(const ElementHierarchy& h, std::span<const float> r
                              std::span<SurfaceSample> out) {
   if (out.empty()) return;
   StratifiedPattern pattern(uint32_t(out.size()), rng);
-  // Samples on unsplit clusters are made in batches: first every one's triangle (a binary search
-  // of the area prefix), prefetching its corner indices, then their corners, then the points.
-  // Over a 1M-face cluster each sample's index and corner loads missed the cache one after the
-  // other (perf: ~60% of sample_by_cumulative_area's time, which was ~10% of the 1M room's run,
-  // issue 4); the batch lets those misses overlap. The points are the same as one at a time.
-  constexpr uint32_t kBatch = 16;
-  uint32_t pending = 0, slot[kBatch], triangle[kBatch];
-  float local[kBatch], second[kBatch];
+  // Samples on unsplit clusters are made in batches: first every one's triangle (binary searches
+  // of the area prefixes, in lockstep: upper_bound_batch), prefetching its corner indices, then
+  // their corners, then the points. Over a 1M-face cluster each sample's index and corner loads
+  // missed the cache one after the other (perf: ~60% of the sampling's time, which was ~10% of the
+  // 1M room's run, issue 4); the batch lets those misses overlap. The points are the same as one
+  // at a time.
+  constexpr uint32_t kBatch = kSearchBatch;
+  uint32_t pending = 0, slot[kBatch], leaf[kBatch], triangle[kBatch];
+  float second[kBatch];
+  std::span<const double> prefix[kBatch];
+  double target[kBatch];
+  size_t k[kBatch];
   const TriangleMesh& mesh = *h.mesh;
   auto flush = [&] {
+    upper_bound_batch(prefix, target, pending, k);
+    AreaSlot found[kBatch];
+    for (uint32_t j = 0; j < pending; ++j) {
+      const uint32_t lo = h.first_face[leaf[j]];
+      found[j] = slot_of(k[j], prefix[j].size(), prefix[j], h.face_area_prefix[lo], target[j]);
+      triangle[j] = h.face_order[lo + found[j].k];
+      __builtin_prefetch(&mesh.indices[3 * size_t(triangle[j])]);
+    }
     for (uint32_t j = 0; j < pending; ++j)
       for (int c = 0; c < 3; ++c) __builtin_prefetch(&mesh.positions[mesh.indices[3 * size_t(triangle[j]) + c]]);
-    for (uint32_t j = 0; j < pending; ++j) out[slot[j]] = make_sample(mesh, triangle[j], local[j], second[j]);
+    for (uint32_t j = 0; j < pending; ++j) out[slot[j]] = make_sample(mesh, triangle[j], found[j].local, second[j]);
     pending = 0;
   };
   for (uint32_t i = 0; i < out.size(); ++i) {
@@ -160,9 +216,15 @@ void sample_element_by_power(const ElementHierarchy& h, std::span<const float> r
       }
       if (!(total > 0)) break;  // degenerate children: sample x itself
       const double target = u * total;
+      // The first child whose share reaches past the target, without a branch on the target (the
+      // same sums as stepping until below + weight[k] > target: adding 0.0 leaves below as it is).
       double below = 0;
       uint32_t k = 0;
-      while (k + 1 < std::min(count, 8u) && below + weight[k] <= target) below += weight[k++];
+      for (uint32_t j = 0; j + 1 < std::min(count, 8u); ++j) {
+        const bool step = k == j && below + weight[j] <= target;
+        below += step ? weight[j] : 0.0;
+        k += step ? 1u : 0u;
+      }
       u = weight[k] > 0 ? std::clamp((target - below) / weight[k], 0.0, 0x1.fffffffffffffp-1) : 0.5;
       x = first + k;
     }
@@ -176,13 +238,11 @@ void sample_element_by_power(const ElementHierarchy& h, std::span<const float> r
     }
     // Unsplit cluster: its faces by area, the remaining u picking the face and its place on it.
     const uint32_t lo = h.first_face[x], n = h.face_total[x];
-    const AreaSlot s = locate_by_cumulative_area(n, std::span(h.face_area_prefix).subspan(lo + 1, n),
-                                                 h.face_area_prefix[lo], u);
     slot[pending] = i;
-    triangle[pending] = h.face_order[lo + s.k];
-    local[pending] = s.local;
+    leaf[pending] = x;
+    prefix[pending] = std::span<const double>(h.face_area_prefix).subspan(lo + 1, n);
+    target[pending] = area_target(prefix[pending], h.face_area_prefix[lo], u);
     second[pending] = u2;
-    __builtin_prefetch(&mesh.indices[3 * size_t(triangle[pending])]);
     if (++pending == kBatch) flush();
   }
   flush();
