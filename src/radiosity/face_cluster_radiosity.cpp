@@ -57,6 +57,13 @@ constexpr int kMinKeptProbePairs = 16;
 // ring and cost the Cornell box +11% solve CPU (+4% this way).
 constexpr int kMinFacingPairs = 4;
 
+// Whether the faces of a visibility pair x → y face each other (each in front of the other's
+// plane): only such pairs can carry light, so only they are traced (FcrSolver::visibility).
+bool faces_each_other(const SurfaceSample& x, const SurfaceSample& y) {
+  const Vec3f d = y.position - x.position;
+  return x.normal.dot(d) > 0.0f && y.normal.dot(d) < 0.0f;
+}
+
 struct Candidate {
   uint32_t source, receiver;
   uint32_t prior;  // index of the accepted link this candidate re-evaluates, or kInvalidIndex
@@ -256,10 +263,7 @@ class FcrSolver {
     sample(r, rng, std::span<SurfaceSample>(b.data(), count));
     if (pairs && count < kMaxRaysPerLink) {
       int facing = 0;
-      for (int i = 0; i < count; ++i) {
-        const Vec3f d = b[i].position - a[i].position;
-        facing += a[i].normal.dot(d) > 0.0f && b[i].normal.dot(d) < 0.0f ? 1 : 0;
-      }
+      for (int i = 0; i < count; ++i) facing += faces_each_other(a[i], b[i]) ? 1 : 0;
       if (facing < kMinFacingPairs) {
         count = kMaxRaysPerLink;
         sample_element_by_power(h_, estimate_, s, rng, std::span<SurfaceSample>(a.data(), count));
@@ -272,8 +276,7 @@ class FcrSolver {
     int blocked_count = 0;
     const float sample_area = PointLinkPairs::regularization_area(h_.moments[s].area_m2, count);
     for (int i = 0; i < count; ++i) {
-      const Vec3f d = b[i].position - a[i].position;
-      if (a[i].normal.dot(d) <= 0.0f || b[i].normal.dot(d) >= 0.0f) {
+      if (!faces_each_other(a[i], b[i])) {
         if (pairs) pairs->add(a[i].position, a[i].normal, b[i].position, b[i].normal, false, sample_area);
         continue;
       }
@@ -281,6 +284,7 @@ class FcrSolver {
       const bool open = segment_unoccluded(rays_, a[i], b[i]);
       if (pairs) pairs->add(a[i].position, a[i].normal, b[i].position, b[i].normal, open, sample_area);
       visible += open ? 1 : 0;
+      const Vec3f d = b[i].position - a[i].position;
       const double d2 = double(d.squaredNorm());
       const double kernel = double(a[i].normal.dot(d)) * double(-b[i].normal.dot(d)) / (d2 * (kPiD * d2 + double(sample_area)));
       kernel_sum += kernel;
