@@ -467,22 +467,21 @@ double expect_surfaces_within_5_percent(const char* scene, const std::vector<Sur
 // reflective housings (rd 0.8): the housing right above a lamp is bright exactly where the lamp
 // hides it from the room, which is why visibility points are drawn by power (visibility.h,
 // sample_element_by_power) and why the near-contact source splits matter here.
-// No known error: all five judged surfaces must pass 5%. Figures (HEAD 9db300e; ±: the
+// No known error: all five judged surfaces must pass 5%. Figures (HEAD 5f3baeb; ±: the
 // reference's error), wit / lichtgrijsgroenbruin / blauwerlichtgrijs / tafelbladwit /
 // lichtgrijsblauw: −2.5 / −1.9 / −4.7 / −3.9 / −2.4% (±0.76 / 0.95 / 1.41 / 0.92 / 1.25%).
-// blauwerlichtgrijs (213 px) has the MGF tests' tightest margin, 0.3 points; this 1024-spp
-// reference reads high on it (+2.3% against an 8192-spp one, seed 7, against which the five were
-// −2.9 / −2.3 / −1.1 / −2.7 / −1.9% before 9db300e's pixel rule), and the links' sample seeds
-// alone move a surface by up to 1.5 points.
-// Not judged: verluchtinggrijs −9.3% (90 px, ±2.2%; a 4096-spp reference would judge it, and it
-// would fail), stoelleuningkleur (chair backs, 35 px, ±2.9%), vensterwit and tafelpootgrijs
-// (< 30 px), buitenlicht (the black outside, 0 in both).
-// Open (issue 8): fcr is 2-4% dark on every judged surface, and not from ε, visibility noise or
-// the display. Much of it follows the near-contact source splits (b06eac6's defaults, which the
-// corridor needs; kernel-weighted V, 8e8d26c, won back ~1 point). The splits also light the inside
-// of the housings' 2 mm double walls through links with no informative visibility pair (V = 1);
-// V = 0 there lifts the judged surfaces to −1.3..−0.4% but darkens FcrCurvedReceiver's ring
-// valleys (worst face 21% > 20%): not in. Analysis: git log -- tests/scene/test_mgf_scenes.cpp.
+// blauwerlichtgrijs (213 px) has the MGF tests' tightest margin, 0.3 points, and it is this
+// reference's: against an 8192-spp one (seed 7) it reads +2.4%, tafelbladwit +2.0%, and fcr at
+// three link-seed salts is −2.0..−2.9 / −2.3..−3.6 / −0.8..−2.8 / −1.8..−2.7 / −1.9..−3.5%.
+// Not judged: verluchtinggrijs −9.3% (90 px, ±2.2%; −8.2..−8.6% against 8192 spp: a 4096-spp
+// reference would judge it, and it would fail), stoelleuningkleur (chair backs, 35 px, ±2.9%),
+// vensterwit and tafelpootgrijs (< 30 px), buitenlicht (the black outside, 0 in both).
+// Open (issue 8): fcr is 2-3% dark on every judged surface, and not from ε, visibility noise or
+// the display, nor from the lamps' first transfer (lamps and housings deliver 0.3 / 0.8% less
+// than a Monte Carlo escape) or the housings' double walls (0.18% of the reflected light; V = 0
+// for samples with no facing pair: see FcrSolver::visibility()). The gather does not trace the
+// solver's dormant (V = 0) links; tracing them too lifts verluchtinggrijs −8.6 → −2.5 / −8.3 →
+// −3.3% (two link salts, +24% CPU) and moves the five by up to ±1.5 points: not in.
 TEST(MgfCompare, ClassroomFcrMatchesThePathTracerPerSurface) {
   REQUIRE_SHARED_MGF();
   double fcr_seconds = 0, path_seconds = 0;
