@@ -235,8 +235,8 @@ class FcrSolver {
   // unoccluded ∫∫ G that arrives. The plain mean of v_i is that only while G and v are
   // uncorrelated, and near contact they are not: once the splits resolve a lamp's housing, its
   // open pairs are the near-normal ones that carry most of the light (classroom lamps' final
-  // links, V from 128 pairs: plain 3.124 W, weighted 3.180 W, Monte Carlo escape 3.219 W). The
-  // regularising A_s/N² is PointLinkPairs's (vector_transfer.h). Pairs where either end's face
+  // links, V from 128 pairs: plain 3.124 W, weighted 3.180 W, Monte Carlo escape 3.219 W). K_i
+  // is pair_kernel's, the near-field transfer's own (vector_transfer.h). Pairs where either end's face
   // turns away from the other point carry no light in any model, so they say nothing about
   // occlusion and are skipped (otherwise a curved cluster would count its own back as a blocker,
   // on top of the vector model's projected area). A near-field pair link (`pairs`) whose sample
@@ -284,9 +284,7 @@ class FcrSolver {
       const bool open = segment_unoccluded(rays_, a[i], b[i]);
       if (pairs) pairs->add(a[i].position, a[i].normal, b[i].position, b[i].normal, open, sample_area);
       visible += open ? 1 : 0;
-      const Vec3f d = b[i].position - a[i].position;
-      const double d2 = double(d.squaredNorm());
-      const double kernel = double(a[i].normal.dot(d)) * double(-b[i].normal.dot(d)) / (d2 * (kPiD * d2 + double(sample_area)));
+      const double kernel = pair_kernel(a[i].normal, b[i].normal, b[i].position - a[i].position, sample_area);
       kernel_sum += kernel;
       kernel_open += open ? kernel : 0.0;
       if (!open) blocked[blocked_count++] = uint8_t(i);

@@ -38,6 +38,18 @@ namespace facerad {
 // too coarse: the spheres 0.2 apart came out −38% (A_s/N²: −18% ± 9%; means of 400 links of 16
 // pairs), the squares −1.9% (−0.4%), the knot in a furnace −2.6% (−2.1%).
 constexpr int kMaxPointLinkPairs = 64;
+
+// The kernel K = cosθ_x⁺ cosθ_y⁺ / (π r² + a) of one pair x → y (d = y − x, unit normals n_x,
+// n_y, a the regularising area below), without its V; 0 unless the faces face each other. The
+// near-field transfer's sums and the kernel-weighted V of FcrSolver::visibility weigh the pairs by
+// this one function, so V and F̂ weigh a pair alike.
+inline double pair_kernel(const Vec3f& nx, const Vec3f& ny, const Vec3f& d, float sample_area) {
+  const float cx = nx.dot(d), cy = -ny.dot(d);  // |d| × the two cosines
+  if (!(cx > 0.0f && cy > 0.0f)) return 0.0;
+  const double d2 = double(d.squaredNorm());
+  return double(cx) * double(cy) / (d2 * (kPiD * d2 + double(sample_area)));
+}
+
 struct PointLinkPairs {
   std::array<Vec3f, kMaxPointLinkPairs> source_normal, receiver_normal;
   Vec3d kernel_direction = Vec3d::Zero();  // Σ_i K_i ω_i
@@ -57,12 +69,9 @@ struct PointLinkPairs {
     ++count;
     if (!visible) return;
     const Vec3f d = y - x;
-    const float d2 = d.squaredNorm();
-    if (!(d2 > 0)) return;
-    const Vec3f omega = d / std::sqrt(d2);
-    const float cx = nx.dot(omega), cy = -ny.dot(omega);
-    if (!(cx > 0 && cy > 0)) return;
-    const double k = double(cx) * double(cy) / (double(kPi) * double(d2) + double(sample_area));
+    const double k = pair_kernel(nx, ny, d, sample_area);
+    if (!(k > 0)) return;
+    const Vec3f omega = d / std::sqrt(d.squaredNorm());
     kernel += k;
     kernel_direction += k * omega.cast<double>();
   }
