@@ -480,8 +480,9 @@ double expect_surfaces_within_5_percent(const char* scene, const std::vector<Sur
 // the display, nor from the lamps' first transfer (lamps and housings deliver 0.3 / 0.8% less
 // than a Monte Carlo escape) or the housings' double walls (0.18% of the reflected light; V = 0
 // for samples with no facing pair: see FcrSolver::visibility()). The gather does not trace the
-// solver's dormant (V = 0) links; tracing them too lifts verluchtinggrijs −8.6 → −2.5 / −8.3 →
-// −3.3% (two link salts, +24% CPU) and moves the five by up to ±1.5 points: not in.
+// solver's dormant (V = 0) links, whose light only the live links' ratio-estimated V carries:
+// tracing them (all but the near-field pair links) gives −1.9 / −1.1 / −1.7 / −1.2 / +0.4% and
+// verluchtinggrijs −1.5% against 8192 spp, but blauwerlichtgrijs −5.3% through this test: not in.
 TEST(MgfCompare, ClassroomFcrMatchesThePathTracerPerSurface) {
   REQUIRE_SHARED_MGF();
   double fcr_seconds = 0, path_seconds = 0;
