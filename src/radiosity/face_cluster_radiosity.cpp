@@ -448,20 +448,23 @@ class FcrSolver {
   }
 
   // More than half of s's power (luminance) in its isotropic remainder (S − |P⃗|)/4 × 4, or more
-  // than a tenth for a source that mostly emits: a folded source (FcrOptions::folded_source_penalty).
-  // Known from the first solve on; planar: never. Why a tenth for lamps: the remainder radiates
-  // uniformly what a curved cluster's faces send in particular directions, so a part of a closed
-  // convex lamp (the hospital's 3.5 cm octahedron bulbs: 42% of a half's power in the remainder)
-  // lit a wall 0.2-0.5 m away +6.3..+6.9% (now +2.0..+2.6%, exact by Lambert's formula:
-  // test_fcr_convex_lamp.cpp; the hospital's walls and ceiling +2.8 / +4.4% -> +1.3 / +2.0%), and
-  // direct light is where such an error does not average out. Not for reflectors: a tenth for
-  // every source took the classroom's lichtgrijsblauw from −1.9% to −4.9% (8192-spp reference).
+  // than a tenth for a pure lamp (emits, reflects nothing): a folded source
+  // (FcrOptions::folded_source_penalty). Known from the first solve on; planar: never. Why a tenth
+  // for lamps: the remainder radiates uniformly what a curved cluster's faces send in particular
+  // directions, so a part of a closed convex lamp (the hospital's 3.5 cm octahedron bulbs: 42% of
+  // a half's power in the remainder) lit a wall 0.2-0.5 m away +6.3..+6.9% (now +2.0..+2.6%, exact
+  // by Lambert's formula: test_fcr_convex_lamp.cpp; the hospital's walls and ceiling +2.8 / +4.4%
+  // -> +0.6 / +0.9%), and direct light is where such an error does not average out. Why pure:
+  // a tenth for every source took the classroom's lichtgrijsblauw from −1.9% to −4.9% (8192-spp
+  // reference), and for sources that mostly emit (lamp and reflector in one node) the hospital's
+  // solve diverged at ε 1e-4; a pure lamp's links carry emission only, no feedback.
   static constexpr float kFoldedRemainderShare = 0.5f, kFoldedLampRemainderShare = 0.1f;
   bool source_is_folded(uint32_t s) const {
     if (is_planar(h_.kind[s])) return false;
     float scalar = 0, remainder = 0;
     for (int c = 0; c < 3; ++c) scalar += kLuminance[c] * scalar_power_[s][c], remainder += kLuminance[c] * remainder_[s][c];
-    const bool lamp = 2.0f * luminance(h_.moments[s].emitted_power_w) > scalar;
+    const ElementMoments& m = h_.moments[s];
+    const bool lamp = luminance(m.reflectance_area) == 0.0f && luminance(m.emitted_power_w) > 0.0f;
     return scalar > 0 && 4.0f * remainder > (lamp ? kFoldedLampRemainderShare : kFoldedRemainderShare) * scalar;
   }
 

@@ -76,7 +76,7 @@ struct FcrOptions {
   // 1.6% with 30 (at 8× the solve time).
   double inexact_link_penalty = 8.0;
   // A link out of a folded source (more than half its power in the isotropic remainder, a tenth for
-  // a lamp: a closed shell, a convex bulb, the two sheets of a two-sided lamp in one node; see
+  // a pure lamp: a closed shell, a convex bulb, the two sheets of a two-sided lamp in one node; see
   // source_is_folded) is accepted only once its bound × this is below ε; until then the SOURCE is
   // split (face_cluster_radiosity.cpp, decide). A two-sided lamp's pair of sheets has P⃗ = 0 and
   // radiates S/(4π) in every direction, where the sheets send B·A|cos θ|/π: about half the light
