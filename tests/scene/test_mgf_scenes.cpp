@@ -511,11 +511,13 @@ TEST(MgfCompare, ClassroomFcrMatchesThePathTracerPerSurface) {
 // needs fcr's own error well inside 5%, only the walls and floor are judged (min_judged 2), and
 // vloer's bar is on the 1.5% line (±1.47-1.53% at other seeds): a seed that left it unjudged
 // would fail min_judged.
-// No known error. Figures (HEAD 9db300e): muur +3.0% (±1.17%), vloer −1.2% (±1.50%); not judged
-// plafond +2.9% (±3.45%), creme_paint +2.5% (62 px, ±2.28%), stoelleuningkleur (chair backs)
-// −7.2% (40 px, ±4.77%), the rest under 30 px.
-// Open (issue 8): the ceiling is +2.7 / +4.4 / +5.2% at ε 3e-4 / 2e-4 / 1e-4 against the 8192-spp
-// references, ~+7% away from the rim, not diagnosed; the chair backs (ρ ≈ 0.1) are −4..−10%.
+// No known error. Figures (abf336d with cf009ce's rule): muur +0.8% (±1.17%), vloer −1.9%
+// (±1.50%); not judged plafond −0.6% (±3.45%), creme_paint −0.1% (62 px, ±2.28%),
+// stoelleuningkleur (chair backs) −4.4% (40 px, ±4.77%), the rest under 30 px. Against the
+// 8192-spp references (seeds 7 / 13; HEAD cf009ce) muur / vloer / plafond are +0.5 / +0.9 / −0.0%
+// and +0.0 / +0.4 / +0.5% (ceiling +0.4..+2.5% over ε 3e-4..1e-4): its ~+6% until 39a3bae was
+// the wall bulbs' direct light (test_fcr_convex_lamp.cpp). Open (issue 8): the chair backs
+// (ρ ≈ 0.1) are −4..−10%.
 // The lamp-gap and folded-lamp diagnoses: git log -- tests/scene/test_mgf_scenes.cpp, 598a8c1.
 TEST(MgfCompare, HospitalFcrMatchesThePathTracerPerSurface) {  // as the classroom
   REQUIRE_SHARED_MGF();
