@@ -459,37 +459,40 @@ double expect_surfaces_within_5_percent(const char* scene, const std::vector<Sur
 
 // The classroom (salon/classroom.mgf: 5250 polygons, 24 lamp strips) at the automatic camera
 // (inside the room: scene_framing.h), 48 × 48, fcr's gather at --error 3e-4, the path tracer at
-// 1024 spp (seed 1): at 256 its noisiest surfaces were ±1.8-2.2% and none passed the 1.5% bar.
+// 4096 spp (seed 1). At 1024 spp the reference's own error decided the tightest surface
+// (blauwerlichtgrijs −4.7% through the test, −1.1% against an 8192-spp reference) and the two
+// small surfaces below were not judged (±2.2 / ±2.9%); at 4096 every bar is ≤ 1.45% (+4 s wall).
 // ε 3e-4, not 1e-3: since closed two-sided shells' backs have their own subtree
 // (FcrOptions::two_sided_twin) the solution at 1e-3 is ε-dark (wit −8.5%, uniform over the wall
-// and as dark in the flat display; an earlier pass at 1e-3 was cancellation), and fcr with and
-// without the twins agrees from 5e-4 down (424b1de). The lamp strips are two-sided, 2 cm under
-// reflective housings (rd 0.8): the housing right above a lamp is bright exactly where the lamp
-// hides it from the room, which is why visibility points are drawn by power (visibility.h,
-// sample_element_by_power) and why the near-contact source splits matter here.
-// No known error: all five judged surfaces must pass 5%. Figures (HEAD 5f3baeb; ±: the
-// reference's error), wit / lichtgrijsgroenbruin / blauwerlichtgrijs / tafelbladwit /
-// lichtgrijsblauw: −2.5 / −1.9 / −4.7 / −3.9 / −2.4% (±0.76 / 0.95 / 1.41 / 0.92 / 1.25%).
-// blauwerlichtgrijs (213 px) has the MGF tests' tightest margin, 0.3 points, and it is this
-// reference's: against an 8192-spp one (seed 7) it reads +2.4%, tafelbladwit +2.0%, and fcr at
-// three link-seed salts is −2.0..−2.9 / −2.3..−3.6 / −0.8..−2.8 / −1.8..−2.7 / −1.9..−3.5%.
-// Not judged: verluchtinggrijs −9.3% (90 px, ±2.2%; −8.2..−8.6% against 8192 spp: a 4096-spp
-// reference would judge it, and it would fail), stoelleuningkleur (chair backs, 35 px, ±2.9%),
+// and as dark in the flat display), and fcr with and without the twins agrees from 5e-4 down
+// (424b1de). The lamp strips are two-sided, 2 cm under reflective housings (rd 0.8): the housing
+// right above a lamp is bright exactly where the lamp hides it from the room, which is why
+// visibility points are drawn by power (visibility.h, sample_element_by_power) and why the
+// near-contact source splits matter here.
+// Figures (HEAD 270b82a), wit / lichtgrijsgroenbruin / blauwerlichtgrijs / tafelbladwit /
+// lichtgrijsblauw: −2.8 / −1.3 / −1.5 / −2.7 / −1.4% through this test (±0.39 / 0.47 / 0.71 /
+// 0.45 / 0.62%); −2.6 / −1.5 / −1.3 / −2.8 / −2.0% against 8192 spp (seed 7); fcr's link seed
+// moves single surfaces ±1.5 points (three salts).
+// Known errors (judged at 16%: worst measured + the reference's ±1.5% and a margin): the
+// ventilation grilles verluchtinggrijs (90 px) −7.6% through this test, −6.8..−12.7% against
+// 8192 spp over link-seed salts and variants; the chair backs stoelleuningkleur (35 px) −6.7%,
+// −2.1..−12.4% (the spread is fcr's link seed on a small, shadowed surface). Not judged:
 // vensterwit and tafelpootgrijs (< 30 px), buitenlicht (the black outside, 0 in both).
-// Open (issue 8): fcr is 2-3% dark on every judged surface, and not from ε, visibility noise or
-// the display, nor from the lamps' first transfer (lamps and housings deliver 0.3 / 0.8% less
-// than a Monte Carlo escape) or the housings' double walls (0.18% of the reflected light; V = 0
-// for samples with no facing pair: see FcrSolver::visibility()). The gather does not trace the
-// solver's dormant (V = 0) links, whose light only the live links' ratio-estimated V carries:
-// tracing them (all but the near-field pair links) gives −1.9 / −1.1 / −1.7 / −1.2 / +0.4% and
-// verluchtinggrijs −1.5% against 8192 spp, but blauwerlichtgrijs −5.3% through this test: not in.
+// Open (issue 8): fcr is 1-3% dark on the judged walls and tables and 7-12% on the grilles and
+// chair backs, and not from ε, visibility noise or the display, nor from the lamps' first
+// transfer (lamps and housings deliver 0.3 / 0.8% less than a Monte Carlo escape) or the
+// housings' double walls (0.18% of the reflected light; V = 0 for samples with no facing pair:
+// see FcrSolver::visibility()). The gather does not trace the solver's dormant (V = 0) links,
+// whose light only the live links' ratio-estimated V carries: tracing them (all but the
+// near-field pair links) lifts the five to −1.2 / −1.2 / −2.5 / −0.9 / −2.0% and verluchtinggrijs
+// to −6.5% through this test, but puts the corridor floor at +6.4%: not in.
 TEST(MgfCompare, ClassroomFcrMatchesThePathTracerPerSurface) {
   REQUIRE_SHARED_MGF();
   double fcr_seconds = 0, path_seconds = 0;
   const auto surfaces = compare_fcr_with_path_tracer(shared_mgf() / "salon" / "classroom.mgf", 48, 48,
-                                                     "--error 3e-4", 1024, scratch_dir(), &fcr_seconds, &path_seconds);
+                                                     "--error 3e-4", 4096, scratch_dir(), &fcr_seconds, &path_seconds);
   std::printf("classroom: fcr %.2f s, path tracer %.2f s (wall, whole command)\n", fcr_seconds, path_seconds);
-  expect_surfaces_within_5_percent("classroom", surfaces, 30, 3);
+  expect_surfaces_within_5_percent("classroom", surfaces, 30, 7, {{"verluchtinggrijs", 0.16}, {"stoelleuningkleur", 0.16}});
 }
 
 // The hospital (hosp.mgf, the README's 76-light scene: structure.mgf with its furniture included
