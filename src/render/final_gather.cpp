@@ -265,6 +265,18 @@ GatherContext make_gather_context(const Scene& scene, const FcrResult& result, c
   }
   c.planar_luminance.resize(ne);
   for (uint32_t e = 0; e < ne; ++e) c.planar_luminance[e] = luminance(c.planar_radiosity[e]);
+  c.source_luminance.assign(ne, 0.0f);
+  for (uint32_t e = 0; e < ne; ++e) {
+    const float area = h.moments[e].area_m2;
+    if (is_planar(h.kind[e]) || !(area > 0.0f)) {
+      c.source_luminance[e] = c.planar_luminance[e];
+      continue;
+    }
+    const Rgb remainder = source_remainder_of(result, e);
+    Rgb total;
+    for (int ch = 0; ch < 3; ++ch) total[ch] = result.power[e][ch].norm() + 4.0f * remainder[ch];
+    c.source_luminance[e] = luminance(total) / area;
+  }
   return c;
 }
 
@@ -419,6 +431,22 @@ SurfaceSample source_point(const GatherContext& c, uint32_t s, const Vec3f& faci
   return SurfaceSample{Vec3f::Zero(), Vec3f::Zero(), kInvalidIndex};
 }
 
+// The same for a cluster source with materialised children, drawn by power through them as the
+// solver's visibility points are (sample_element_by_power), among the faces facing x. By area,
+// the gather's V counted what the solver's V had found hidden: the corridor ceiling's power sits
+// in the patches 2 cm above its lamps, which the lamps hide from the floor, so the floor's
+// near-field links from the ceiling delivered 1.77x what the solution's radiosities send them
+// (0.351 against 0.199 of the floor's 2.39, DISABLED diagnostic of engineer floor; by power 0.192).
+SurfaceSample source_point_by_power(const GatherContext& c, uint32_t s, const Vec3f& facing, Pcg32& rng) {
+  const ElementHierarchy& h = c.result->hierarchy;
+  SurfaceSample point;
+  for (int attempt = 0; attempt < kFacingAttempts; ++attempt) {
+    sample_element_by_power(h, c.source_luminance, s, rng, std::span<SurfaceSample>(&point, 1));
+    if (point.triangle != kInvalidIndex && point.normal.dot(facing) > 0.0f) return point;
+  }
+  return SurfaceSample{Vec3f::Zero(), Vec3f::Zero(), kInvalidIndex};
+}
+
 // Where a traced link's visibility rays go. The scalar gather (gather_irradiance) casts them at
 // once; the tile gather (render_gather) with packet_rays queues them and casts a whole tile's at
 // the end, sorted by link so that one packet holds the rays of one link from neighbouring pixels.
@@ -487,8 +515,9 @@ Rgb traced_link_irradiance(const GatherContext& context, uint32_t link_index, co
     visibility_rays += size_t(k);
   } else {
     const Vec3f facing = x - h.centroid[s];
+    const bool by_power = h.has_children(s);
     for (int i = 0; i < k; ++i) {
-      to[i] = source_point(context, s, facing, rng);
+      to[i] = by_power ? source_point_by_power(context, s, facing, rng) : source_point(context, s, facing, rng);
       visibility_rays += to[i].triangle != kInvalidIndex ? 1 : 0;
     }
   }

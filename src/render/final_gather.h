@@ -147,6 +147,11 @@ struct GatherContext {
   // Per element (planar only): the luminance of planar_radiosity, the weights by which a planar
   // source's visibility points are drawn among its sub-triangles (sample_element_by_power).
   std::vector<float> planar_luminance;
+  // Per element: the luminance it radiates per unit area (planar: planar_luminance; a cluster or
+  // volume node: (|P⃗| + 4·remainder)/A, its total power over its area), the weights by which a
+  // cluster source with materialised children has its visibility points drawn, as the solver
+  // draws them (sample_element_by_power).
+  std::vector<float> source_luminance;
   // Per element: Σ of the folded links' vector irradiance at the element and all its ancestors
   // (the solver's push), over the links that face every face below their receiver (n·Ẽ ≥ 0 on
   // each), so a pixel reads one vector per channel: n·folded[leaf].

@@ -606,7 +606,10 @@ TEST(MgfCompare, OfficeFcrMatchesThePathTracerPerSurface) {
 // lamps (+57%), and links into the pillar's curved clusters deliver −20% at every ε.
 // Figures (HEAD 9db300e; ±: the reference's error): vloer +2.4% (±0.33%), achterwit −2.5%
 // (±0.22%), rood +3.2% (±0.59%); not judged plafond −3.0%.
-// Open (issue 8): the floor is +2.4% through the gather but −5.4% in the flat solution. (The
+// Since the gather draws a cluster source's visibility points by power (final_gather.cpp,
+// source_point_by_power): vloer −3.4%, achterwit −3.7%, rood −2.4%; before, the floor was +3.1%
+// gathered, −3.5% flat: the ceiling's near-field links delivered 1.77× their exact light.
+// Open (issue 8): the floor was +2.4% through the gather but −5.4% in the flat solution. (The
 // ceiling seen from the floor reads −11.5% flat, but that is the flat display's 4 samples
 // missing the bright bands beside the lamps: its pixels more than 0.2 m from a lamp are −3.6% flat
 // at 4 or 256 samples and −3.7% gathered; engineer ceilsol, issue-8 notes.) Re-evaluating
