@@ -469,14 +469,16 @@ double expect_surfaces_within_5_percent(const char* scene, const std::vector<Sur
 // right above a lamp is bright exactly where the lamp hides it from the room, which is why
 // visibility points are drawn by power (visibility.h, sample_element_by_power) and why the
 // near-contact source splits matter here.
-// Figures (HEAD 270b82a), wit / lichtgrijsgroenbruin / blauwerlichtgrijs / tafelbladwit /
-// lichtgrijsblauw: −2.8 / −1.3 / −1.5 / −2.7 / −1.4% through this test (±0.39 / 0.47 / 0.71 /
-// 0.45 / 0.62%); −2.6 / −1.5 / −1.3 / −2.8 / −2.0% against 8192 spp (seed 7); fcr's link seed
+// Figures (HEAD 9b3975d), wit / lichtgrijsgroenbruin / blauwerlichtgrijs / tafelbladwit /
+// lichtgrijsblauw: −2.1 / −2.8 / −0.6 / −3.0 / −3.5% through this test (±0.39 / 0.47 / 0.71 /
+// 0.45 / 0.62%); at 270b82a, before the gather drew cluster sources by power, −2.8 / −1.3 / −1.5 /
+// −2.7 / −1.4% (−2.6 / −1.5 / −1.3 / −2.8 / −2.0% against 8192 spp, seed 7); fcr's link seed
 // moves single surfaces ±1.5 points (three salts).
 // Known errors (judged at 16%: worst measured + the reference's ±1.5% and a margin): the
 // ventilation grilles verluchtinggrijs (90 px) −7.6% through this test, −6.8..−12.7% against
-// 8192 spp over link-seed salts and variants; the chair backs stoelleuningkleur (35 px) −6.7%,
-// −2.1..−12.4% (the spread is fcr's link seed on a small, shadowed surface). Not judged:
+// 8192 spp over link-seed salts and variants at 270b82a; the chair backs stoelleuningkleur
+// (35 px) −11.2% (−6.7% at 270b82a; −2.1..−12.4% over salts: fcr's link seed on a small,
+// shadowed surface). Not judged:
 // vensterwit and tafelpootgrijs (< 30 px), buitenlicht (the black outside, 0 in both).
 // Open (issue 8): fcr is 1-3% dark on the judged walls and tables and 7-12% on the grilles and
 // chair backs, and not from ε, visibility noise or the display, nor from the lamps' first
