@@ -263,13 +263,11 @@ GatherContext make_gather_context(const Scene& scene, const FcrResult& result, c
     const Vec3f& n = h.face_normal[h.node[e]];
     for (int ch = 0; ch < 3; ++ch) c.planar_radiosity[e][ch] = std::max(0.0f, n.dot(result.power[e][ch])) / area;
   }
-  c.planar_luminance.resize(ne);
-  for (uint32_t e = 0; e < ne; ++e) c.planar_luminance[e] = luminance(c.planar_radiosity[e]);
   c.source_luminance.assign(ne, 0.0f);
   for (uint32_t e = 0; e < ne; ++e) {
     const float area = h.moments[e].area_m2;
     if (is_planar(h.kind[e]) || !(area > 0.0f)) {
-      c.source_luminance[e] = c.planar_luminance[e];
+      c.source_luminance[e] = luminance(c.planar_radiosity[e]);
       continue;
     }
     const Rgb remainder = source_remainder_of(result, e);
@@ -436,7 +434,8 @@ SurfaceSample source_point(const GatherContext& c, uint32_t s, const Vec3f& faci
 // the gather's V counted what the solver's V had found hidden: the corridor ceiling's power sits
 // in the patches 2 cm above its lamps, which the lamps hide from the floor, so the floor's
 // near-field links from the ceiling delivered 1.77x what the solution's radiosities send them
-// (0.351 against 0.199 of the floor's 2.39, DISABLED diagnostic of engineer floor; by power 0.192).
+// (0.351 against 0.199 of the floor's 2.39, by a per-link accounting at the floor's pixels, issue
+// 8; by power 0.192).
 SurfaceSample source_point_by_power(const GatherContext& c, uint32_t s, const Vec3f& facing, Pcg32& rng) {
   const ElementHierarchy& h = c.result->hierarchy;
   SurfaceSample point;
@@ -511,7 +510,7 @@ Rgb traced_link_irradiance(const GatherContext& context, uint32_t link_index, co
   if (is_planar(h.kind[s])) {
     // By power among the source's sub-triangles, as the solver's V (visibility.h): a source lit
     // unevenly near contact is bright exactly where an occluder hides it.
-    sample_element_by_power(h, context.planar_luminance, s, rng, to.first(size_t(k)));
+    sample_element_by_power(h, context.source_luminance, s, rng, to.first(size_t(k)));
     visibility_rays += size_t(k);
   } else {
     const Vec3f facing = x - h.centroid[s];
@@ -605,7 +604,7 @@ RimCandidates rim_candidates(const GatherContext& c) {
     for (uint32_t li = c.link_begin[e]; li < c.link_begin[e + 1]; ++li) {
       const Link& link = c.result->links[c.link_order[li]];
       const uint32_t s = link.source;
-      if (link.kind != LinkKind::kPolygon || !is_planar(h.kind[s]) || !(c.planar_luminance[s] > 0.0f)) continue;
+      if (link.kind != LinkKind::kPolygon || !is_planar(h.kind[s]) || !(c.source_luminance[s] > 0.0f)) continue;
       if (is_planar(h.kind[e]) && !(h.face_normal[h.node[s]].dot(h.face_normal[h.node[e]]) < -0.9f)) continue;
       out.links.push_back(c.link_order[li]);
     }
@@ -637,7 +636,7 @@ int rim_samples(const GatherContext& c, const RimCandidates& candidates, uint32_
       const std::array<Vec3f, 3>& tri = h.corners[s];
       const float g = ns.dot(x - tri[0]);
       if (!(g > 0.0f) || !(g < 0.25f * w)) continue;
-      if (!(c.planar_luminance[s] * g > 0.02f * w * received)) continue;
+      if (!(c.source_luminance[s] * g > 0.02f * w * received)) continue;
       if (!(point_triangle_distance(x, tri[0], tri[1], tri[2]) < w)) continue;
       need = std::max(need, options.rim_hits * w / g);
     }

@@ -144,12 +144,9 @@ struct GatherContext {
   std::vector<double> roulette_hazard;
   std::vector<uint32_t> triangle_element;  // per mesh triangle: its deepest materialised element
   std::vector<Rgb> planar_radiosity;       // per element (planar only): max(0, n·P⃗)/A per channel
-  // Per element (planar only): the luminance of planar_radiosity, the weights by which a planar
-  // source's visibility points are drawn among its sub-triangles (sample_element_by_power).
-  std::vector<float> planar_luminance;
-  // Per element: the luminance it radiates per unit area (planar: planar_luminance; a cluster or
-  // volume node: (|P⃗| + 4·remainder)/A, its total power over its area), the weights by which a
-  // cluster source with materialised children has its visibility points drawn, as the solver
+  // Per element: the luminance it radiates per unit area (planar: that of planar_radiosity; a
+  // cluster or volume node: (|P⃗| + 4·remainder)/A, its total power over its area), the weights by
+  // which a source's visibility points are drawn through its materialised children, as the solver
   // draws them (sample_element_by_power).
   std::vector<float> source_luminance;
   // Per element: Σ of the folded links' vector irradiance at the element and all its ancestors
