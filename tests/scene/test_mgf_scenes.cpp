@@ -592,6 +592,87 @@ TEST(MgfCompare, OfficeFcrMatchesThePathTracerPerSurface) {
   expect_surfaces_within_5_percent("office", surfaces, 30, 3, {{"ypine", 0.22}});
 }
 
+// A knee hole: a desk of closed 3 cm boards (top, two sides, a rear modesty panel 10 cm off the
+// floor; open at the front) in a closed 10 × 10 × 3 m room lit by a 1.2 m ceiling panel (ed 3000,
+// one-sided), the camera looking into the hole. No direct light reaches the hole's inner faces
+// (panel_in, side_in, top_under): like office ypine, they see the room through the opening. The
+// room is big on purpose: the panel reflects ~0.8 ε of the emitted power at ε 1e-3 (in a 5 m room
+// 1.4 ε, and −1.7%), so every link into the hole passes the oracle as it comes, and the hole is
+// dark at 1e-3. The leaves' radiosities the panel sees are right there (+0.0% against the path
+// tracer along the same 256 directions): the loss is in the panel's links (unlike the office,
+// whose solution round its knee hole is dark too). Of the panel's −11%: the self-link of the node
+// holding the panel and a side box, below ε, is kept dormant and carries nothing (bound × 64:
+// −6.8%), and the near-field link from the perpendicular side box brings 0.0001 of the 0.00027
+// its faces send. Known errors at 1e-3: each surface's worst plus 4 points; at 1e-4 all within 5%.
+// Figures (HEAD 86da137; reference seed 1, 512 spp / seed 2, 1024 spp): at ε 1e-3 panel_in
+// −11.0 / −10.8%, side_in −12.7 / −14.0%, top_under −5.0 / −7.2%; at 1e-4 −0.2 / −0.1%,
+// +3.0 / +1.4%, +1.8 / +0.8%; rug, wall, pine within 2% at both.
+std::string knee_hole_mgf() {
+  std::string text =
+      "m wall =\n\tc\n\trd 0.6\nm ceiling =\n\tc\n\trd 0.8\nm rug =\n\tc\n\trd 0.3\nm pine =\n\tc\n\trd 0.33\n"
+      "m panel_in =\n\tc\n\trd 0.33\nm side_in =\n\tc\n\trd 0.33\nm top_under =\n\tc\n\trd 0.33\n"
+      "m lamp =\n\tc\n\trd 0\n\tc\n\ted 3000\n\tsides 1\n";
+  int n = 0;
+  auto face = [&](const char* material, std::initializer_list<Vec3f> corners) {  // front: counter-clockwise
+    std::string f = std::string("m ") + material + "\nf";
+    for (const Vec3f& q : corners) {
+      char b[128];
+      std::snprintf(b, sizeof b, "v k%d =\n\tp %g %g %g\n", n, q.x(), q.y(), q.z());
+      text += b;
+      f += " k" + std::to_string(n++);
+    }
+    text += f + "\n";
+  };
+  auto rect_z = [&](const char* m, float x0, float x1, float y0, float y1, float z, bool up) {
+    if (up) face(m, {{x0, y0, z}, {x1, y0, z}, {x1, y1, z}, {x0, y1, z}});
+    else face(m, {{x0, y1, z}, {x1, y1, z}, {x1, y0, z}, {x0, y0, z}});
+  };
+  // A closed box, faces outward; `inner` names the material of one side ("-x", "+x", "-y", "-z").
+  auto box = [&](float x0, float x1, float y0, float y1, float z0, float z1, const std::string& side, const char* inner) {
+    auto m = [&](const char* s) { return side == s ? inner : "pine"; };
+    face(m("-z"), {{x0, y0, z0}, {x0, y1, z0}, {x1, y1, z0}, {x1, y0, z0}});
+    face(m("+z"), {{x0, y0, z1}, {x1, y0, z1}, {x1, y1, z1}, {x0, y1, z1}});
+    face(m("-y"), {{x0, y0, z0}, {x1, y0, z0}, {x1, y0, z1}, {x0, y0, z1}});
+    face(m("+y"), {{x0, y1, z0}, {x0, y1, z1}, {x1, y1, z1}, {x1, y1, z0}});
+    face(m("-x"), {{x0, y0, z0}, {x0, y0, z1}, {x0, y1, z1}, {x0, y1, z0}});
+    face(m("+x"), {{x1, y0, z0}, {x1, y1, z0}, {x1, y1, z1}, {x1, y0, z1}});
+  };
+  const float W = 10, H = 3, l0 = 4.4f, l1 = 5.6f;
+  rect_z("rug", 0, W, 0, W, 0, true);
+  rect_z("ceiling", 0, W, 0, l0, H, false), rect_z("ceiling", 0, W, l1, W, H, false);
+  rect_z("ceiling", 0, l0, l0, l1, H, false), rect_z("ceiling", l1, W, l0, l1, H, false);
+  rect_z("lamp", l0, l1, l0, l1, H, false);
+  face("wall", {{0, 0, H}, {W, 0, H}, {W, 0, 0}, {0, 0, 0}});
+  face("wall", {{W, W, 0}, {W, W, H}, {0, W, H}, {0, W, 0}});
+  face("wall", {{0, W, 0}, {0, W, H}, {0, 0, H}, {0, 0, 0}});
+  face("wall", {{W, 0, H}, {W, W, H}, {W, W, 0}, {W, 0, 0}});
+  const float x0 = 4, x1 = 5.5f, y0 = 6, y1 = 6.75f, t = 0.03f;
+  box(x0, x1, y0, y1, 0.72f, 0.75f, "-z", "top_under");
+  box(x0, x0 + t, y0, y1, 0, 0.72f, "+x", "side_in");
+  box(x1 - t, x1, y0, y1, 0, 0.72f, "-x", "side_in");
+  box(x0 + t, x1 - t, y1 - t, y1, 0.1f, 0.72f, "-y", "panel_in");
+  return text;
+}
+
+TEST(MgfCompare, KneeHoleConvergesInEpsilon) {
+  const fs::path dir = scratch_dir();
+  write_file(dir / "knee.mgf", knee_hole_mgf());
+  Camera into;
+  into.eye = Vec3f(4.75f, 4.7f, 0.5f), into.look_at = Vec3f(4.75f, 6.75f, 0.3f), into.up = Vec3f(0, 0, 1);
+  into.fov_y_deg = 45.0f;
+  double fcr_seconds = 0, path_seconds = 0;
+  for (const char* error : {"1e-4", "1e-3"}) {
+    const auto surfaces = compare_fcr_with_path_tracer(dir / "knee.mgf", 48, 48, std::string("--error ") + error, 512,
+                                                       dir, &fcr_seconds, &path_seconds, &into);
+    std::printf("knee hole at ε %s: fcr %.2f s, path tracer %.2f s (wall, whole command)\n", error, fcr_seconds, path_seconds);
+    if (std::string(error) == "1e-4")
+      expect_surfaces_within_5_percent("knee hole, ε 1e-4", surfaces, 30, 5);
+    else
+      expect_surfaces_within_5_percent("knee hole, ε 1e-3", surfaces, 30, 5,
+                                       {{"panel_in", 0.15}, {"side_in", 0.18}, {"top_under", 0.11}});
+  }
+}
+
 // The corridor (corridor.mgf, 57 lights) at the automatic camera, 48 × 48, fcr at render's
 // defaults (ε 2e-4, near-contact source reach 1 and min area 1e-7, --imprint-lamps), path tracer
 // 1024 spp, seed 1. Its ceiling lights (bovenlicht, two-sided, black: rd 0) hang 2 cm under the
