@@ -75,33 +75,65 @@ double area_target(std::span<const double> cumulative_area, double area_before, 
   return area_before + u1 * (cumulative_area.back() - area_before);
 }
 
-// Several samples' searches of area prefixes (query j: the first k with target[j] < prefix[j][k]),
-// run in lockstep without a branch on the targets. Why: over a big cluster every step of a lone
+// One sample's search in a batch of area samples (sample_area_batch): the first of `face_count`
+// faces whose inclusive area prefix exceeds `target` (prefix[k]: the area up to and including
+// faces[k], from `before`), its point going to out[slot] with second coordinate `second`.
+struct AreaQuery {
+  std::span<const double> prefix;
+  double before, target;
+  const uint32_t* faces;
+  size_t face_count;
+  uint32_t slot;
+  float second;
+};
+
+// Several samples' searches of area prefixes (query j: the first k with target < prefix[k]), run
+// in lockstep without a branch on the targets. Why: over a big cluster every step of a lone
 // search is a cache miss that waits for the one before (and, branchy, a mispredicted branch: perf,
 // bench_fcr's lit room 30k, std::upper_bound 10% of the run); in lockstep the steps of the batch's
 // searches are independent loads whose misses overlap. The indices are std::upper_bound's.
 constexpr uint32_t kSearchBatch = 16;
-void upper_bound_batch(const std::span<const double>* prefix, const double* target, uint32_t m, size_t* k) {
+void upper_bound_batch(const AreaQuery* q, uint32_t m, size_t* k) {
   const double* base[kSearchBatch];
   size_t len[kSearchBatch];
   for (uint32_t j = 0; j < m; ++j) {
-    base[j] = prefix[j].data();
-    len[j] = prefix[j].size();
+    base[j] = q[j].prefix.data();
+    len[j] = q[j].prefix.size();
   }
   for (bool more = true; more;) {
     more = false;
     for (uint32_t j = 0; j < m; ++j) {
       if (len[j] <= 1) continue;
       const size_t half = len[j] / 2;
-      base[j] = target[j] < base[j][half] ? base[j] : base[j] + half;
+      base[j] = q[j].target < base[j][half] ? base[j] : base[j] + half;
       len[j] -= half;
       more = true;
     }
   }
   for (uint32_t j = 0; j < m; ++j)
-    k[j] = prefix[j].empty() ? 0 : size_t(base[j] - prefix[j].data()) + (target[j] < *base[j] ? 0 : 1);
+    k[j] = q[j].prefix.empty() ? 0 : size_t(base[j] - q[j].prefix.data()) + (q[j].target < *base[j] ? 0 : 1);
 }
 
+// The points of m ≤ kSearchBatch area queries, in three passes: every query's face (the searches
+// in lockstep, upper_bound_batch), prefetching its corner indices; then their corners; then the
+// points. Over a 1M-face cluster each sample's index and corner loads missed the cache one after
+// the other (perf: ~60% of the sampling's time, which was ~10% of the 1M room's run, issue 4);
+// the batch lets those misses overlap. The points are the same as one at a time. Both area
+// samplers (sample_triangles_by_area, and sample_element_by_power on unsplit clusters) use it.
+void sample_area_batch(const TriangleMesh& mesh, const AreaQuery* q, uint32_t m, std::span<SurfaceSample> out) {
+  size_t k[kSearchBatch];
+  upper_bound_batch(q, m, k);
+  AreaSlot found[kSearchBatch];
+  uint32_t triangle[kSearchBatch];
+  for (uint32_t j = 0; j < m; ++j) {
+    found[j] = slot_of(k[j], q[j].face_count, q[j].prefix, q[j].before, q[j].target);
+    triangle[j] = q[j].faces[found[j].k];
+    __builtin_prefetch(&mesh.indices[3 * size_t(triangle[j])]);
+  }
+  for (uint32_t j = 0; j < m; ++j)
+    for (int c = 0; c < 3; ++c) __builtin_prefetch(&mesh.positions[mesh.indices[3 * size_t(triangle[j]) + c]]);
+  for (uint32_t j = 0; j < m; ++j) out[q[j].slot] = make_sample(mesh, triangle[j], found[j].local, q[j].second);
+}
 
 }  // namespace
 
@@ -135,31 +167,17 @@ void sample_triangles_by_area(const TriangleMesh& mesh, std::span<const uint32_t
                               std::span<SurfaceSample> out) {
   if (out.empty() || triangles.empty()) return;
   StratifiedPattern pattern(uint32_t(out.size()), rng);
-  // In batches (sample_element_by_power's, below): the batch's searches in lockstep, then its
-  // triangles' corners fetched together. The points are the same as one at a time.
-  std::span<const double> prefix[kSearchBatch];
-  double target[kSearchBatch];
-  float second[kSearchBatch];
-  size_t k[kSearchBatch];
-  uint32_t triangle[kSearchBatch];
+  AreaQuery batch[kSearchBatch];  // in batches (sample_area_batch)
   for (uint32_t i0 = 0; i0 < out.size(); i0 += kSearchBatch) {
     const uint32_t m = std::min<uint32_t>(kSearchBatch, uint32_t(out.size()) - i0);
     for (uint32_t j = 0; j < m; ++j) {
       double u1;
-      pattern.point(i0 + j, rng, u1, second[j]);
-      prefix[j] = cumulative_area;
-      target[j] = area_target(cumulative_area, area_before, u1);
+      float u2;
+      pattern.point(i0 + j, rng, u1, u2);
+      batch[j] = AreaQuery{cumulative_area, area_before, area_target(cumulative_area, area_before, u1),
+                           triangles.data(), triangles.size(), i0 + j, u2};
     }
-    upper_bound_batch(prefix, target, m, k);
-    AreaSlot slot[kSearchBatch];
-    for (uint32_t j = 0; j < m; ++j) {
-      slot[j] = slot_of(k[j], triangles.size(), cumulative_area, area_before, target[j]);
-      triangle[j] = triangles[slot[j].k];
-      __builtin_prefetch(&mesh.indices[3 * size_t(triangle[j])]);
-    }
-    for (uint32_t j = 0; j < m; ++j)
-      for (int c = 0; c < 3; ++c) __builtin_prefetch(&mesh.positions[mesh.indices[3 * size_t(triangle[j]) + c]]);
-    for (uint32_t j = 0; j < m; ++j) out[i0 + j] = make_sample(mesh, triangle[j], slot[j].local, second[j]);
+    sample_area_batch(mesh, batch, m, out);
   }
 }
 
@@ -167,33 +185,10 @@ void sample_element_by_power(const ElementHierarchy& h, std::span<const float> r
                              std::span<SurfaceSample> out) {
   if (out.empty()) return;
   StratifiedPattern pattern(uint32_t(out.size()), rng);
-  // Samples on unsplit clusters are made in batches: first every one's triangle (binary searches
-  // of the area prefixes, in lockstep: upper_bound_batch), prefetching its corner indices, then
-  // their corners, then the points. Over a 1M-face cluster each sample's index and corner loads
-  // missed the cache one after the other (perf: ~60% of the sampling's time, which was ~10% of the
-  // 1M room's run, issue 4); the batch lets those misses overlap. The points are the same as one
-  // at a time.
-  constexpr uint32_t kBatch = kSearchBatch;
-  uint32_t pending = 0, slot[kBatch], leaf[kBatch], triangle[kBatch];
-  float second[kBatch];
-  std::span<const double> prefix[kBatch];
-  double target[kBatch];
-  size_t k[kBatch];
+  // The samples that land on unsplit clusters are made in batches (sample_area_batch).
+  AreaQuery batch[kSearchBatch];
+  uint32_t pending = 0;
   const TriangleMesh& mesh = *h.mesh;
-  auto flush = [&] {
-    upper_bound_batch(prefix, target, pending, k);
-    AreaSlot found[kBatch];
-    for (uint32_t j = 0; j < pending; ++j) {
-      const uint32_t lo = h.first_face[leaf[j]];
-      found[j] = slot_of(k[j], prefix[j].size(), prefix[j], h.face_area_prefix[lo], target[j]);
-      triangle[j] = h.face_order[lo + found[j].k];
-      __builtin_prefetch(&mesh.indices[3 * size_t(triangle[j])]);
-    }
-    for (uint32_t j = 0; j < pending; ++j)
-      for (int c = 0; c < 3; ++c) __builtin_prefetch(&mesh.positions[mesh.indices[3 * size_t(triangle[j]) + c]]);
-    for (uint32_t j = 0; j < pending; ++j) out[slot[j]] = make_sample(mesh, triangle[j], found[j].local, second[j]);
-    pending = 0;
-  };
   for (uint32_t i = 0; i < out.size(); ++i) {
     double u;  // stratified; re-used, rescaled, at every level of the descent (inverse CDF)
     float u2;
@@ -238,14 +233,15 @@ void sample_element_by_power(const ElementHierarchy& h, std::span<const float> r
     }
     // Unsplit cluster: its faces by area, the remaining u picking the face and its place on it.
     const uint32_t lo = h.first_face[x], n = h.face_total[x];
-    slot[pending] = i;
-    leaf[pending] = x;
-    prefix[pending] = std::span<const double>(h.face_area_prefix).subspan(lo + 1, n);
-    target[pending] = area_target(prefix[pending], h.face_area_prefix[lo], u);
-    second[pending] = u2;
-    if (++pending == kBatch) flush();
+    const std::span<const double> prefix = std::span<const double>(h.face_area_prefix).subspan(lo + 1, n);
+    const double before = h.face_area_prefix[lo];
+    batch[pending++] = AreaQuery{prefix, before, area_target(prefix, before, u), h.face_order.data() + lo, n, i, u2};
+    if (pending == kSearchBatch) {
+      sample_area_batch(mesh, batch, pending, out);
+      pending = 0;
+    }
   }
-  flush();
+  sample_area_batch(mesh, batch, pending, out);
 }
 
 bool segment_ray(const RayScene& rays, const SurfaceSample& a, const SurfaceSample& b, RayScene::OcclusionRay& ray) {
