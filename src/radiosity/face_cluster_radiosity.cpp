@@ -60,8 +60,7 @@ constexpr int kMinFacingPairs = 4;
 // Whether the faces of a visibility pair x → y face each other (each in front of the other's
 // plane): only such pairs can carry light, so only they are traced (FcrSolver::visibility).
 bool faces_each_other(const SurfaceSample& x, const SurfaceSample& y) {
-  const Vec3f d = y.position - x.position;
-  return x.normal.dot(d) > 0.0f && y.normal.dot(d) < 0.0f;
+  return pair_cosines(x.normal, y.normal, y.position - x.position).facing();
 }
 
 struct Candidate {
@@ -276,15 +275,18 @@ class FcrSolver {
     int blocked_count = 0;
     const float sample_area = PointLinkPairs::regularization_area(h_.moments[s].area_m2, count);
     for (int i = 0; i < count; ++i) {
-      if (!faces_each_other(a[i], b[i])) {
-        if (pairs) pairs->add(a[i].position, a[i].normal, b[i].position, b[i].normal, false, sample_area);
+      // faces_each_other's test, whose cosines give the kernel too (no second facing test).
+      const Vec3f d = b[i].position - a[i].position;
+      const PairCosines cosines = pair_cosines(a[i].normal, b[i].normal, d);
+      if (!cosines.facing()) {
+        if (pairs) pairs->add(a[i].normal, b[i].normal, d, 0.0);
         continue;
       }
       ++informative;
       const bool open = segment_unoccluded(rays_, a[i], b[i]);
-      if (pairs) pairs->add(a[i].position, a[i].normal, b[i].position, b[i].normal, open, sample_area);
+      const double kernel = facing_pair_kernel(cosines, d, sample_area);
+      if (pairs) pairs->add(a[i].normal, b[i].normal, d, open ? kernel : 0.0);
       visible += open ? 1 : 0;
-      const double kernel = pair_kernel(a[i].normal, b[i].normal, b[i].position - a[i].position, sample_area);
       kernel_sum += kernel;
       kernel_open += open ? kernel : 0.0;
       if (!open) blocked[blocked_count++] = uint8_t(i);

@@ -39,15 +39,29 @@ namespace facerad {
 // pairs), the squares −1.9% (−0.4%), the knot in a furnace −2.6% (−2.1%).
 constexpr int kMaxPointLinkPairs = 64;
 
+// The cosines' numerators of a pair x → y (d = y − x, unit normals n_x, n_y): c_x = n_x·d = |d|
+// cosθ_x, c_y = −n_y·d = |d| cosθ_y. The faces face each other (each in front of the other's
+// plane) iff both are positive: only such pairs can carry light.
+struct PairCosines {
+  float x, y;
+  bool facing() const { return x > 0.0f && y > 0.0f; }
+};
+inline PairCosines pair_cosines(const Vec3f& nx, const Vec3f& ny, const Vec3f& d) {
+  return PairCosines{nx.dot(d), -ny.dot(d)};
+}
+
 // The kernel K = cosθ_x⁺ cosθ_y⁺ / (π r² + a) of one pair x → y (d = y − x, unit normals n_x,
 // n_y, a the regularising area below), without its V; 0 unless the faces face each other. The
 // near-field transfer's sums and the kernel-weighted V of FcrSolver::visibility weigh the pairs by
-// this one function, so V and F̂ weigh a pair alike.
-inline double pair_kernel(const Vec3f& nx, const Vec3f& ny, const Vec3f& d, float sample_area) {
-  const float cx = nx.dot(d), cy = -ny.dot(d);  // |d| × the two cosines
-  if (!(cx > 0.0f && cy > 0.0f)) return 0.0;
+// this one function, so V and F̂ weigh a pair alike. facing_pair_kernel is its value for a pair
+// whose cosines (pair_cosines) a caller has already found facing.
+inline double facing_pair_kernel(const PairCosines& c, const Vec3f& d, float sample_area) {
   const double d2 = double(d.squaredNorm());
-  return double(cx) * double(cy) / (d2 * (kPiD * d2 + double(sample_area)));
+  return double(c.x) * double(c.y) / (d2 * (kPiD * d2 + double(sample_area)));
+}
+inline double pair_kernel(const Vec3f& nx, const Vec3f& ny, const Vec3f& d, float sample_area) {
+  const PairCosines c = pair_cosines(nx, ny, d);
+  return c.facing() ? facing_pair_kernel(c, d, sample_area) : 0.0;
 }
 
 struct PointLinkPairs {
@@ -63,17 +77,20 @@ struct PointLinkPairs {
   // Adds pair (x, n_x) → (y, n_y); `visible` is its ray's answer (ignored when the faces do not
   // face each other), sample_area regularization_area(A_s, N).
   void add(const Vec3f& x, const Vec3f& nx, const Vec3f& y, const Vec3f& ny, bool visible, float sample_area) {
+    const Vec3f d = y - x;
+    add(nx, ny, d, visible ? pair_kernel(nx, ny, d, sample_area) : 0.0);
+  }
+  // The same from d = y − x and the pair's kernel times its V (pair_kernel, 0 when blocked), for a
+  // caller that has computed the kernel already (FcrSolver::visibility).
+  void add(const Vec3f& nx, const Vec3f& ny, const Vec3f& d, double visible_kernel) {
     if (count >= kMaxPointLinkPairs) return;
     source_normal[count] = nx;
     receiver_normal[count] = ny;
     ++count;
-    if (!visible) return;
-    const Vec3f d = y - x;
-    const double k = pair_kernel(nx, ny, d, sample_area);
-    if (!(k > 0)) return;
+    if (!(visible_kernel > 0)) return;
     const Vec3f omega = d / std::sqrt(d.squaredNorm());
-    kernel += k;
-    kernel_direction += k * omega.cast<double>();
+    kernel += visible_kernel;
+    kernel_direction += visible_kernel * omega.cast<double>();
   }
   // The direction ω̄ and gain above, from the source's vector area N_s and the areas A_s, A_r;
   // false when they are undefined (no visible pair, or no sampled receiver face faces along ω̄):
