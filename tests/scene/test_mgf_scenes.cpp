@@ -558,10 +558,13 @@ TEST(MgfCompare, HospitalFcrMatchesThePathTracerPerSurface) {  // as the classro
 // panel (x = −2.118, facing +x) in the knee hole under the desktop. Its direct light is right
 // through the gather; its indirect light stays ~11% short from ε 1e-4 down. The solution round
 // the knee hole converges slowly (the leaves' radiosities gathered at the panel's points against
-// the path tracer along the same 512 directions: −13 / −10 / −8% at ε 1e-3 / 3e-4 / 1e-4; the rug
-// under the desk −14 / −8 / −5%), and the links deliver 7-10% less than that: near links out of
-// VOLUME nodes (the desk's parts) whose bounding spheres overlap the panel's, where the centroid's
-// direction and distance say nothing about a face turned across them, bring 0.0019 of the 0.0036
+// the path tracer along the same 512 directions: −7.7 / −6.0 / −4.5% at ε 1e-3 / 3e-4 / 1e-4; the
+// rug seen from it −10 / −11 / −8.5%, dark mostly through the panel itself: 60% of the deficit of
+// the rug under the desk is the panel's light), and the links lose 11 / 5% more (1e-3 / 1e-4; the
+// gather against that solution): planar sources into 1-4 m² receivers holding the panel give it
+// 0.77 of their faces' light (at points uniform on it, 1e-3), and near links out of VOLUME nodes
+// (the desk's parts) whose bounding spheres overlap the panel's, where the centroid's direction
+// and distance say nothing about a face turned across them, bring 0.0019 of the 0.0036
 // their faces send (ε 3e-4). Splitting such pairs (bound × 64 > ε), the larger end first, moves the
 // loss: a split receiver lowers every bound into it, so its other links come from coarser sources
 // (office ceiling at 1e-3: its light through volume-node links, which deliver ~0.75 of it, 0.0053 →
