@@ -85,6 +85,9 @@ sanitizer_skips=(
   # comparison, the same reader and solver paths on other shared files).
   'MgfCompare\.HospitalFcrMatchesThePathTracerPerSurface'
   'MgfCompare\.CubeFcrMatchesThePathTracerPerSurface'
+  # 4.5 CPU-s in Release (fcr at two ε and the path tracer at 512 spp, twice): a generated MGF
+  # desk, the same reader, solver and gather paths as MgfReader.* and the smaller tests above.
+  'MgfCompare\.KneeHoleConvergesInEpsilon'
   # 45 s: fcr on the Cornell box: Aov.LayersPresentSizedAndClusterIdsMatchTheClusterCommand (the
   # same box, fcr through the CLI), FcrPhysics.*.
   'FcrCornell\.SurfaceMeansMatchThePathTracerAndConverge'
