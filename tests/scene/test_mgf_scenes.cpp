@@ -685,16 +685,23 @@ TEST(MgfCompare, KneeHoleConvergesInEpsilon) {
 // and the default ε: before those defaults (b06eac6) the walls were +18% and the floor +9%, and
 // at --error 1e-3 the floor is +11.7%.
 // plafond is not judged (82 px, ±1.76%; its spread, ±5.9%, is the lamps' bright spots).
-// Known error rood, bound 10%: a 0.3 m pillar (ρ 0.29), not robust in ε: against an 8192-spp
-// reference −2.0 / −12.3 / −11.8 / −6.9% at ε 2e-4 / 1.5e-4 / 3e-4 / 1e-4 (the gather's near-field
-// links from the lamps over-deliver, the links into the pillar's curved clusters under-deliver;
-// 86da137: −2.4 / −16.0 / −17.3% at the first three): the bound holds at this test's ε only.
-// The lamps' up sides light the ceiling beside their outlines in a band a few cm wide: with the
-// 3-point receiver rule for their links the ceiling seen from the floor was −9.6% and the floor and
-// walls −3.4 / −3.7% (vector_transfer.cpp, kNearEmitterQuadrature).
-// Figures (±: the reference's error): vloer +0.1% (±0.33%), achterwit −0.6% (±0.22%), rood −2.0%
-// (±0.59%); not judged plafond −0.1%. Against 8192 spp at ε 1.5e-4 / 3e-4 / 1e-4: vloer −1.2 /
-// −0.7 / −1.6%, achterwit −0.6 / −0.4 / −0.3%. Analysis: git log -- tests/scene/test_mgf_scenes.cpp.
+// Known error rood, bound 10%: a 0.3 m pillar (ρ 0.29), +3.2% here but not robust in ε: through
+// this test −7.3 / −8.3% at ε 1.5e-4 / 3e-4, against an 8192-spp reference +1.5 / −8.0 / −9.3%
+// at 2e-4 / 1.5e-4 / 3e-4; 10% is that worst, −9.3%, plus 0.7 points. At 2e-4 two errors cancel:
+// the gather's near-field links (render/final_gather.h, Link::near_field) over-deliver from the
+// lamps (+57%), and links into the pillar's curved clusters deliver −20% at every ε.
+// Figures (HEAD 9db300e; ±: the reference's error): vloer +2.4% (±0.33%), achterwit −2.5%
+// (±0.22%), rood +3.2% (±0.59%); not judged plafond −3.0%.
+// Since the gather draws a cluster source's visibility points by power (final_gather.cpp,
+// source_point_by_power): vloer −3.4%, achterwit −3.7%, rood −2.4%; before, the floor was +3.1%
+// gathered, −3.5% flat: the ceiling's near-field links delivered 1.77× their exact light.
+// Open (issue 8): the floor was +2.4% through the gather but −5.4% in the flat solution. (The
+// ceiling seen from the floor reads −11.5% flat, but that is the flat display's 4 samples
+// missing the bright bands beside the lamps: its pixels more than 0.2 m from a lamp are −3.6% flat
+// at 4 or 256 samples and −3.7% gathered; engineer ceilsol, issue-8 notes.) Re-evaluating
+// near links at the pixel from the source's faces puts rood within 1.5% at all three ε but has a
+// heavy tail and exposes those deficits: not landed. Analysis: git log --
+// tests/scene/test_mgf_scenes.cpp and the issue-8 notes.
 TEST(MgfCompare, CorridorFcrMatchesThePathTracerPerSurface) {
   REQUIRE_SHARED_MGF();
   double fcr_seconds = 0, path_seconds = 0;
