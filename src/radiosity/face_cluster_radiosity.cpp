@@ -335,8 +335,8 @@ class FcrSolver {
     // rays, every link re-sampled by 64 fresh rays (another stream, same transfer): the non-null
     // V = 0 links would give the floor 29.8 (1.1% of its 2619), the live links' own V gives it 25.6
     // more than the fresh V: +0.2% net (−0.3 / +0.3% at ε 3e-4 / 1.5e-4, 0.0% at 64 rays). Reviving
-    // them in the solver would count that light twice; a gather that re-traces the live links does
-    // lose it.
+    // them in the solver would count that light twice; the final gather, which re-traces links
+    // with fresh rays, must trace them too (run() hands them on in FcrResult::links).
     PointLinkPairs pairs;
     const bool near_field = wants_pairs(c.source, c.receiver);
     const float v = visibility(c.source, c.receiver, rays_for(c.source, c.receiver), rays.link, rays.near_end, nullptr,
@@ -1011,7 +1011,22 @@ FcrResult FcrSolver::run() {
   stats.phase_seconds.push_back({"push", push_seconds});
 
   result.visibility_rays = rays_by_cause_;
-  result.links = links_;
+  // The dormant (V = 0) links go to the gather too, all but the near-field pair links (their
+  // sampled transfer was 0, and the gather has no law for them without it) and the self-links. The
+  // solver's V is a sampled fraction whose live links carry, on average, what its V = 0 ones miss;
+  // the gather re-traces the links it has with fresh rays, so without these it loses their share.
+  // Classroom ventilation grilles / chair backs through MgfCompare (ε 3e-4): −7.6 / −11.2% without
+  // them, −2.7 / −7.3% with (links from the lamp housings, seen past the lamps, were dormant).
+  std::vector<Link> traced_dormant;
+  for (const Link& link : dormant_)
+    if (link.visibility == 0.0f && link.source != link.receiver && !wants_pairs(link.source, link.receiver))
+      traced_dormant.push_back(link);
+  const auto by_receiver = [](const Link& a, const Link& b) {
+    return a.receiver != b.receiver ? a.receiver < b.receiver : a.source < b.source;
+  };
+  result.links.reserve(links_.size() + traced_dormant.size());
+  std::merge(links_.begin(), links_.end(), traced_dormant.begin(), traced_dormant.end(), std::back_inserter(result.links),
+             by_receiver);  // both sorted by receiver (refine)
   result.irradiance = total_;
   result.front_irradiance = front_total_;
   result.ambient_irradiance = ambient_total_;

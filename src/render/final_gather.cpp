@@ -126,6 +126,18 @@ GatherContext make_gather_context(const Scene& scene, const FcrResult& result, c
         if (r >= ne || link.source >= ne) continue;
         const ChannelVectors e = solver_link_irradiance(result, link);
         const float total = have_totals ? irradiance_strength(h, r, result.irradiance[r]) : 0.0f;
+        if (!(link.visibility > 0.0f)) {
+          // A dormant link (V = 0 in the solver, FcrResult::links): its light is only in the live
+          // links' sampled V, which the gather does not use. It holds nothing to fold (e = 0): it
+          // is traced, or a roulette candidate, by a quarter of what it would bring unoccluded
+          // (all its solver rays were blocked: mostly hidden). Unbiased at any weight; the weight
+          // sets the cost: Cornell render CPU +4% at 1/4, +19% at 1, +145% tracing all of them.
+          const ChannelVectors open = solver_link_irradiance(result, make_link(h, link.source, r, 1.0f, nullptr));
+          const float strength = 0.25f * irradiance_strength(h, r, open);
+          if (strength >= share * total && total > 0.0f) continue;
+          probability[i] = options.roulette_share > 0.0f && total > 0.0f ? strength / (roulette * total) : 0.0f;
+          continue;
+        }
         const float strength = irradiance_strength(h, r, e);
         if (strength >= share * total && total > 0.0f) continue;
         // Folded; a roulette candidate (traced with probability ∝ its strength) when enabled.

@@ -469,32 +469,25 @@ double expect_surfaces_within_5_percent(const char* scene, const std::vector<Sur
 // right above a lamp is bright exactly where the lamp hides it from the room, which is why
 // visibility points are drawn by power (visibility.h, sample_element_by_power) and why the
 // near-contact source splits matter here.
-// Figures (HEAD 9b3975d), wit / lichtgrijsgroenbruin / blauwerlichtgrijs / tafelbladwit /
-// lichtgrijsblauw: −2.1 / −2.8 / −0.6 / −3.0 / −3.5% through this test (±0.39 / 0.47 / 0.71 /
-// 0.45 / 0.62%); at 270b82a, before the gather drew cluster sources by power, −2.8 / −1.3 / −1.5 /
-// −2.7 / −1.4% (−2.6 / −1.5 / −1.3 / −2.8 / −2.0% against 8192 spp, seed 7); fcr's link seed
-// moves single surfaces ±1.5 points (three salts).
-// Known errors (judged at 16%: worst measured + the reference's ±1.5% and a margin): the
-// ventilation grilles verluchtinggrijs (90 px) −7.6% through this test, −6.8..−12.7% against
-// 8192 spp over link-seed salts and variants at 270b82a; the chair backs stoelleuningkleur
-// (35 px) −11.2% (−6.7% at 270b82a; −2.1..−12.4% over salts: fcr's link seed on a small,
-// shadowed surface). Not judged:
-// vensterwit and tafelpootgrijs (< 30 px), buitenlicht (the black outside, 0 in both).
-// Open (issue 8): fcr is 1-3% dark on the judged walls and tables and 7-12% on the grilles and
-// chair backs, and not from ε, visibility noise or the display, nor from the lamps' first
-// transfer (lamps and housings deliver 0.3 / 0.8% less than a Monte Carlo escape) or the
-// housings' double walls (0.18% of the reflected light; V = 0 for samples with no facing pair:
-// see FcrSolver::visibility()). The gather does not trace the solver's dormant (V = 0) links,
-// whose light only the live links' ratio-estimated V carries: tracing them (all but the
-// near-field pair links) lifts the five to −1.2 / −1.2 / −2.5 / −0.9 / −2.0% and verluchtinggrijs
-// to −6.5% through this test, but puts the corridor floor at +6.4%: not in.
+// Figures, wit / lichtgrijsgroenbruin / blauwerlichtgrijs / tafelbladwit / lichtgrijsblauw /
+// verluchtinggrijs (ventilation grilles, 90 px): −2.4 / −1.3 / −1.5 / −1.6 / −1.9 / −2.7% through
+// this test (±0.39 / 0.47 / 0.71 / 0.45 / 0.62 / 1.12%); the grilles −2.0 / −4.0 / −2.5% against
+// 8192 spp (seed 7) at gather seeds 1 / 2 / 3. They were −7.6% (and the chair backs −11.2%) while
+// the gather left out the solver's dormant (V = 0) links, from the lamp housings seen past the
+// lamps (test_gather_dormant_links.cpp).
+// Known error (judged at 12%: worst measured + the reference's ±1.5% and a margin): the chair
+// backs stoelleuningkleur (35 px, ρ ≈ 0.1) −7.3% through this test, −6.9 / −6.0 / +0.9% against
+// 8192 spp at gather seeds 1 / 2 / 3: the gather's noise on a small shadowed surface (4 samples
+// per pixel) around a bias of ~−3%, of which the solution's own radiosities seen from the chair
+// backs are −3.3% against the path tracer along the same directions. Not judged: vensterwit and
+// tafelpootgrijs (< 30 px), buitenlicht (the black outside, 0 in both).
 TEST(MgfCompare, ClassroomFcrMatchesThePathTracerPerSurface) {
   REQUIRE_SHARED_MGF();
   double fcr_seconds = 0, path_seconds = 0;
   const auto surfaces = compare_fcr_with_path_tracer(shared_mgf() / "salon" / "classroom.mgf", 48, 48,
                                                      "--error 3e-4", 4096, scratch_dir(), &fcr_seconds, &path_seconds);
   std::printf("classroom: fcr %.2f s, path tracer %.2f s (wall, whole command)\n", fcr_seconds, path_seconds);
-  expect_surfaces_within_5_percent("classroom", surfaces, 30, 7, {{"verluchtinggrijs", 0.16}, {"stoelleuningkleur", 0.16}});
+  expect_surfaces_within_5_percent("classroom", surfaces, 30, 7, {{"stoelleuningkleur", 0.12}});
 }
 
 // The hospital (hosp.mgf, the README's 76-light scene: structure.mgf with its furniture included
