@@ -5,6 +5,8 @@
 #include <cmath>
 #include <limits>
 
+#include "radiosity/vector_transfer.h"
+
 namespace facerad {
 
 namespace {
@@ -103,8 +105,9 @@ float link_power_bound(const ElementHierarchy& h, uint32_t source, uint32_t rece
   if (!g.valid) return std::numeric_limits<float>::infinity();
   const float a_source = projected_area_bound(h, source, g.omega, g.spread);
   const float a_receiver = projected_area_bound(h, receiver, -g.omega, g.spread);
+  // The denominator is make_link's (point_law_area), so the bound sees the transfer the link makes.
   return receiver_reflectance * source_radiosity * a_source * a_receiver /
-         (kPi * g.distance_squared + h.moments[source].area_m2);
+         (kPi * g.distance_squared + point_law_area(h, source, g.omega, g.distance_squared));
 }
 
 float self_link_power_bound(const ElementHierarchy& h, uint32_t e, float radiosity, float reflectance) {

@@ -119,7 +119,7 @@ Link make_link(const ElementHierarchy& h, uint32_t source, uint32_t receiver, fl
   const Vec3f dir = d / std::sqrt(r2);
   if (receiver_planar && receiver_normal.dot(-dir) <= 0) return link;  // receiver faces away
   link.vector = dir;
-  link.gain = visibility / (kPi * r2 + h.moments[source].area_m2);
+  link.gain = visibility / (kPi * r2 + point_law_area(h, source, dir, r2));
   if (pairs) {
     // The near-field transfer (vector_transfer.h, PointLinkPairs); the point law where it is
     // undefined.

@@ -120,6 +120,30 @@ struct PointLinkPairs {
   }
 };
 
+// The area a in the point law's gain V/(π r² + a) of a cluster source s seen along ω from
+// distance r: the on-axis disc form factor a/(π r² + a) of a disc of area a, which bounds the
+// transfer where r → 0. For a face cluster (nearly flat, facing its receivers) a is its area A_s.
+// A volume node bags whole objects, with faces of every orientation: seen from outside its
+// bounding sphere (r ≥ R_s), the disc that radiates its intensity toward ω is its projected area
+// A_p = max(0, N_s·ω) + (A_s − |N_s|)/4 (the vector model's geometry, T_s of
+// PointLinkPairs::transfer), about A_s/4. A_s there took a share A_s/(π r² + A_s) off every link
+// out of a volume node of large area: a cloud of 64 random quads (A_s 4.0, R_s 1.4, 1.7 m from a
+// 0.5 m floor) delivered 0.71 of its exact form factor, A_p 0.93, the same cloud with quads of
+// 1/19 the area 0.99 either way (test_volume_node_transfer.cpp). Inside it (r < R_s) the receiver
+// is among the node's faces, which hide one another from it while the vector model counts them
+// all: there a goes over to A_s at r = 0, (A_s − A_p)(1 − r²/R_s²) more, the area that kept
+// links between overlapping volume nodes of a book's pages at ≈ B/4 each (with A_p alone, ≈ B:
+// test_fcr_link_cap.cpp's book reflected 1.21 × its physical bound).
+inline float point_law_area(const ElementHierarchy& h, uint32_t source, const Vec3f& omega, float distance_squared) {
+  const ElementMoments& m = h.moments[source];
+  if (h.kind[source] != ElementKind::kVolume) return m.area_m2;
+  const Vec3f& n = m.vector_area;
+  const float projected = std::max(0.0f, n.dot(omega)) + 0.25f * std::max(0.0f, m.area_m2 - n.norm());
+  const float radius2 = h.bounding_radius[source] * h.bounding_radius[source];
+  const float inside = radius2 > 0.0f ? std::max(0.0f, 1.0f - distance_squared / radius2) : 0.0f;
+  return projected + std::max(0.0f, m.area_m2 - projected) * inside;
+}
+
 // Precomputes the transfer of an accepted link s → r with visibility V. A link that can carry
 // nothing (receiver wholly behind a planar source, or a planar receiver facing away from a
 // cluster source) gets a zero vector; callers may drop it. `pairs` (optional, point links only):

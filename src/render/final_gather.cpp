@@ -383,7 +383,7 @@ Rgb unoccluded_transfer(const GatherContext& context, const Link& link, const Ve
   // 1e-5 rad as for planar sources above).
   const float cos_receiver = -dir.dot(n);
   if (!(cos_receiver > 1e-5f)) return Rgb::Zero();
-  return cluster_transfer(result, s, dir, cos_receiver / (kPi * r2 + h.moments[s].area_m2));
+  return cluster_transfer(result, s, dir, cos_receiver / (kPi * r2 + point_law_area(h, s, dir, r2)));
 }
 
 // The face of cluster element e holding area fraction u of it: the inverse of its faces' area
