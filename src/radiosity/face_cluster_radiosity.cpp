@@ -279,13 +279,13 @@ class FcrSolver {
       const Vec3f d = b[i].position - a[i].position;
       const PairCosines cosines = pair_cosines(a[i].normal, b[i].normal, d);
       if (!cosines.facing()) {
-        if (pairs) pairs->add(a[i].normal, b[i].normal, d, 0.0);
+        if (pairs) pairs->add(a[i].position, a[i].normal, b[i].position, b[i].normal, 0.0, 0.0, sample_area);
         continue;
       }
       ++informative;
       const bool open = segment_unoccluded(rays_, a[i], b[i]);
       const double kernel = facing_pair_kernel(cosines, d, sample_area);
-      if (pairs) pairs->add(a[i].normal, b[i].normal, d, open ? kernel : 0.0);
+      if (pairs) pairs->add(a[i].position, a[i].normal, b[i].position, b[i].normal, open ? kernel : 0.0, kernel, sample_area);
       visible += open ? 1 : 0;
       kernel_sum += kernel;
       kernel_open += open ? kernel : 0.0;

@@ -22,7 +22,14 @@ namespace facerad {
 // the kernel K_i = cosθ_x,i⁺ cosθ_y,i⁺ V_i / (π |x_i−y_i|² + A_s/N²), the link instead takes
 //   • direction ω̄ = Σ K_i ω_i / |Σ K_i ω_i| (ω_i = unit x_i → y_i): the way its light travels;
 //   • the form factor F̂ = A_r · (1/N) Σ K_i (the Monte Carlo estimate of (1/A_s) ∫∫ cos cos V/πd²),
-//     at most min(1, A_r/A_s) (F_rs ≤ 1 by reciprocity);
+//     at most min(1, A_r/A_s) (F_rs ≤ 1 by reciprocity). When every traced pair is open, the
+//     mean is taken over all N² pairs (x_i, y_j) instead (kernels only, no rays; ω̄ likewise).
+//     Why: the kernel is heavy-tailed (1/d² of the pairs that happen to land close), and 16 pairs
+//     gave the links into the corridor's pillar a per-link relative SE (one draw, 64 redraws) of
+//     0.60-0.65 at the 90% flux quantile, their sum an SE of 2.2-3.0% (ε 2e-4..3e-4); over N²
+//     pairs 0.34-0.36 and 1.3-1.8%. The untraced pairs count as open, so a link of visibility
+//     V < 1 whose n traced pairs all came out open gains ≤ Vⁿ(1 − V) of its light (≤ 2.2% at
+//     n = 16), as a kept probe does (face_cluster_radiosity.cpp, kMinKeptProbePairs).
 //   • gain = F̂ A_s / (T_s(ω̄) · R̂_r(ω̄)), so that the solver's own transfer, gain × the source
 //     term × the receiver's projected area, delivers B̄_s A_s F̂ to the receiver's faces. T_s(ω̄) =
 //     max(0, N_s·ω̄) + (A_s − |N_s|)/4 is exactly what cluster_intensity_pi gives per unit radiosity
@@ -66,9 +73,12 @@ inline double pair_kernel(const Vec3f& nx, const Vec3f& ny, const Vec3f& d, floa
 
 struct PointLinkPairs {
   std::array<Vec3f, kMaxPointLinkPairs> source_normal, receiver_normal;
+  std::array<Vec3f, kMaxPointLinkPairs> source_point, receiver_point;  // for the N² mean
   Vec3d kernel_direction = Vec3d::Zero();  // Σ_i K_i ω_i
   double kernel = 0;                        // Σ_i K_i
   int count = 0;                            // N pairs (at most kMaxPointLinkPairs)
+  double unoccluded_kernel = 0;             // Σ_i K⁰_i (every pair's V = 1)
+  float pair_area = 0;                      // the regularising area the kernels used
   // The kernel's regularising area for a source of area A_s sampled by N pairs (see above).
   static float regularization_area(float source_area, int pairs) {
     const float n = float(std::max(1, pairs));
@@ -78,15 +88,22 @@ struct PointLinkPairs {
   // face each other), sample_area regularization_area(A_s, N).
   void add(const Vec3f& x, const Vec3f& nx, const Vec3f& y, const Vec3f& ny, bool visible, float sample_area) {
     const Vec3f d = y - x;
-    add(nx, ny, d, visible ? pair_kernel(nx, ny, d, sample_area) : 0.0);
+    const double k = pair_kernel(nx, ny, d, sample_area);
+    add(x, nx, y, ny, visible ? k : 0.0, k, sample_area);
   }
-  // The same from d = y − x and the pair's kernel times its V (pair_kernel, 0 when blocked), for a
-  // caller that has computed the kernel already (FcrSolver::visibility).
-  void add(const Vec3f& nx, const Vec3f& ny, const Vec3f& d, double visible_kernel) {
+  // The same from the pair's kernel times its V (pair_kernel, 0 when blocked) and its kernel K⁰, for
+  // a caller that has computed them already (FcrSolver::visibility).
+  void add(const Vec3f& x, const Vec3f& nx, const Vec3f& y, const Vec3f& ny, double visible_kernel,
+           double open_kernel, float sample_area) {
     if (count >= kMaxPointLinkPairs) return;
+    const Vec3f d = y - x;
     source_normal[count] = nx;
     receiver_normal[count] = ny;
+    source_point[count] = x;
+    receiver_point[count] = y;
     ++count;
+    pair_area = sample_area;
+    unoccluded_kernel += open_kernel;
     if (!(visible_kernel > 0)) return;
     const Vec3f omega = d / std::sqrt(d.squaredNorm());
     kernel += visible_kernel;
@@ -96,9 +113,30 @@ struct PointLinkPairs {
   // false when they are undefined (no visible pair, or no sampled receiver face faces along ω̄):
   // the caller keeps the point law.
   bool transfer(Vec3f& direction, float& gain, const Vec3f& vector_area, float source_area, float receiver_area) const {
-    const double length = kernel_direction.norm();
-    if (!(kernel > 0) || !(length > 0) || count == 0 || !(source_area > 0)) return false;
-    const Vec3f w = (kernel_direction / length).cast<float>();
+    if (!(kernel > 0) || count == 0 || !(source_area > 0)) return false;
+    const double n = double(count);
+    double mean_kernel = kernel / n;
+    Vec3d sum_direction = kernel_direction;
+    if (kernel == unoccluded_kernel) {
+      // Every traced pair open: every source point with every receiver point (see above).
+      Vec3d cross_direction = Vec3d::Zero();
+      double cross = 0;
+      for (int i = 0; i < count; ++i)
+        for (int j = 0; j < count; ++j) {
+          const Vec3f d = receiver_point[j] - source_point[i];
+          const double k = pair_kernel(source_normal[i], receiver_normal[j], d, pair_area);
+          if (!(k > 0)) continue;
+          cross += k;
+          cross_direction += k * (d / std::sqrt(d.squaredNorm())).cast<double>();
+        }
+      if (cross > 0 && cross_direction.dot(kernel_direction) > 0) {
+        mean_kernel = cross / (n * n);
+        sum_direction = cross_direction;
+      }
+    }
+    const double length = sum_direction.norm();
+    if (!(length > 0)) return false;
+    const Vec3f w = (sum_direction / length).cast<float>();
     double receiver_cosine = 0;
     for (int i = 0; i < count; ++i) receiver_cosine += std::max(0.0f, -receiver_normal[i].dot(w));
     const double source_term =
@@ -106,7 +144,7 @@ struct PointLinkPairs {
     const double geometry = source_term * receiver_cosine / double(count);
     if (!(geometry > 0)) return false;
     // F̂_sr = A_r · mean K, at most 1 and at most A_r/A_s (F_rs ≤ 1 by reciprocity).
-    const double form_factor = std::min({double(receiver_area) * kernel / double(count), 1.0,
+    const double form_factor = std::min({double(receiver_area) * mean_kernel, 1.0,
                                          double(receiver_area) / double(source_area)});
     direction = w;
     gain = float(form_factor * double(source_area) / (double(receiver_area) * geometry));

@@ -470,18 +470,18 @@ double expect_surfaces_within_5_percent(const char* scene, const std::vector<Sur
 // visibility points are drawn by power (visibility.h, sample_element_by_power) and why the
 // near-contact source splits matter here.
 // Figures, wit / lichtgrijsgroenbruin / blauwerlichtgrijs / tafelbladwit / lichtgrijsblauw /
-// verluchtinggrijs (ventilation grilles, 90 px): −2.5 / −2.5 / −1.1 / −1.5 / −2.6 / −2.4% through
-// this test (±0.39 / 0.47 / 0.71 / 0.45 / 0.62 / 1.12%); the grilles −1.1 / −3.4 / −5.8% against
-// 8192 spp (seed 7) at gather seeds 1 / 2 / 3 (−5.9% at ε 4e-4). They were −7.6% (and the chair
-// backs −11.2%) while the gather left out the solver's dormant (V = 0) links, from the lamp
-// housings seen past the lamps (test_gather_dormant_links.cpp).
+// verluchtinggrijs (ventilation grilles, 90 px): −2.9 / −1.6 / −1.1 / −2.3 / −2.4 / −4.7% through
+// this test (±0.39 / 0.47 / 0.71 / 0.45 / 0.62 / 1.12%; the grilles' margin is the gather's seed:
+// −3.8 / −3.8 / −5.9% against 8192 spp, seed 7, at gather seeds 1 / 2 / 3, −2.4% at ε 4e-4). They
+// were −7.6% (and the chair backs −11.2%) while the gather left out the solver's dormant (V = 0)
+// links, from the lamp housings seen past the lamps (test_gather_dormant_links.cpp).
 // Known error (judged at 12%: worst measured + the reference's ±0.9% and a margin): the chair
-// backs stoelleuningkleur (35 px, ρ ≈ 0.1) −2.3% through this test, −2.6 / −10.8 / −7.1% against
-// 8192 spp at gather seeds 1 / 2 / 3 (−4.9% at ε 4e-4): the gather's noise on a small shadowed
-// surface (4 samples per pixel) around a bias of −3..−7%, of which the solution's own radiosities
-// seen from the chair backs are −3.3% against the path tracer along the same directions (before
-// the point law took a volume node's projected area: −6.9 / −6.0 / +0.9%). Not judged:
-// vensterwit and tafelpootgrijs (< 30 px), buitenlicht (the black outside, 0 in both).
+// backs stoelleuningkleur (35 px, ρ ≈ 0.1) −0.4% through this test, +0.4 / −6.0 / −4.4% against
+// 8192 spp at gather seeds 1 / 2 / 3 (−4.5% at ε 4e-4; −2.6 / −10.8 / −7.1% at da10459): the
+// gather's noise on a small shadowed surface (4 samples per pixel) around a bias of −3..−7%, of
+// which the solution's own radiosities seen from the chair backs are −3.3% against the path
+// tracer along the same directions. Not judged: vensterwit and tafelpootgrijs (< 30 px),
+// buitenlicht (the black outside, 0 in both).
 TEST(MgfCompare, ClassroomFcrMatchesThePathTracerPerSurface) {
   REQUIRE_SHARED_MGF();
   double fcr_seconds = 0, path_seconds = 0;
@@ -566,10 +566,9 @@ TEST(MgfCompare, HospitalFcrMatchesThePathTracerPerSurface) {  // as the classro
 // leaves ypine −9.5..−14% and classroom blauwerlichtgrijs −6.0%. A near transfer of their own from
 // their visibility pairs counts bright faces twice (drawn by power: corridor rood +26.8%) or is too
 // noisy per link (scalar, pairs weighted by 1/p: +35%; 7c4b5c1).
-// Figures (±: the reference's error): wall_grey −1.4% (±0.17%), ceiling_white −4.1% (±0.54%;
-// −2.4% before the point law took a volume node's projected area, vector_transfer.h
-// point_law_area), rug_weave −4.3% (±0.12%: a tight margin), ypine −16.2% (38 px, ±1.22%); not
-// judged (< 30 px): zpine, xpine, orange_plastic, orange_vinyl, cushion_material.
+// Figures (±: the reference's error): wall_grey −1.2% (±0.17%), ceiling_white −1.9% (±0.54%),
+// rug_weave −4.1% (±0.12%: a tight margin), ypine −15.1% (38 px, ±1.22%); not judged (< 30 px):
+// zpine, xpine, orange_plastic, orange_vinyl, cushion_material.
 // Analysis (per-point and per-link tools, tables by ε and split rule): git log --
 // tests/scene/test_mgf_scenes.cpp (up to 7c4b5c1) and the issue-8 notes.
 TEST(MgfCompare, OfficeFcrMatchesThePathTracerPerSurface) {
