@@ -45,6 +45,14 @@ namespace {
 // AdaptiveQuadrature{} (κ 4, depth 4) once near-contact receivers are resolved finer than the
 // default element size.
 constexpr AdaptiveQuadrature kNearLinkQuadrature{4.0, 0};
+// An EMITTING source's links do take it: a lamp's light is mostly its own emission (no solution
+// error to make up for), and its up side 2 cm under a ceiling lights the ceiling outside its imprinted outline in a
+// band a few cm wide along the edge, which the 3-point rule misses (those pieces got −11.6% of
+// their Lambert share, test_fcr_lamp_light_on_the_ceiling.cpp; the MGF corridor's floor and walls
+// −3.4 / −3.7% against 8192 spp, +0.1 / −0.6% with it). Cost: Cornell unchanged, the classroom
+// +17% CPU. (It first made the MGF hospital's solve diverge, through near-field links from
+// folded wall clusters, not through the lamps: see folded_source_term.)
+constexpr AdaptiveQuadrature kNearEmitterQuadrature{4.0, 4};
 
 }  // namespace
 
@@ -102,7 +110,9 @@ Link make_link(const ElementHierarchy& h, uint32_t source, uint32_t receiver, fl
       // kNearLinkQuadrature for why it is still the rule in use).
       const std::array<Vec3d, 3> corners = {h.corners[receiver][0].cast<double>(), h.corners[receiver][1].cast<double>(),
                                             h.corners[receiver][2].cast<double>()};
-      mean = triangle_mean_vector_form_factor(corners, clipped, count, sn, in_plane, kNearLinkQuadrature);
+      const bool emitter = h.face_emitted_radiosity[h.node[source]].maxCoeff() > 0.0f;  // see above
+      mean = triangle_mean_vector_form_factor(corners, clipped, count, sn, in_plane,
+                                              emitter ? kNearEmitterQuadrature : kNearLinkQuadrature);
       if (mean.dot(receiver_normal.cast<double>()) <= 0) return link;
     } else if (sn.dot(receiver_point - s0) > in_plane) {
       // A cluster receiver: Φ at its centroid (a one-sided source lights only points in front).
