@@ -71,6 +71,31 @@ int clip_polygon_to_halfspace(const Vec3d* in, int count, const Vec3d& n, const 
   return m;
 }
 
+// The most a source cluster s can send toward ω per unit of its brightest face's radiosity B_max,
+// whatever its faces' radiosities 0 ≤ B_f ≤ B_max: a bound of the solver's intensity
+// f = max(0, P⃗·ω) + (S − |P⃗|)/4 (cluster_intensity_pi), c_f = n_f·ω. Two bounds hold, and the
+// smaller is taken: (1) P⃗·ω ≤ B_max Σ a_f max(0, c_f) and S − |P⃗| ≤ B_max (A − |N|) (write B_f =
+// B_max − D_f: S = B_max A − Σ D_f a_f, |P⃗| ≥ B_max |N| − Σ D_f a_f), exact for a flat cluster
+// (= T_s, PointLinkPairs::transfer); (2) |P⃗| ≥ |P⃗·ω| gives f ≤ Σ B_f a_f (¾ c_f + ¼) where
+// P⃗·ω ≥ 0 and f ≤ Σ B_f a_f (1 + c_f)/4 where it is not, so f ≤ B_max max(Σ a_f max(0, ¾ c_f + ¼),
+// (A + N·ω)/4): A/3 for a closed sphere (T_s = A/4; its hemisphere toward ω lit alone sends
+// 5A/16), a for a slab whose face a toward ω is lit (T_s = (A − |N|)/4, a/2 for two sides of equal area).
+double folded_source_term(const ElementHierarchy& h, uint32_t s, const Vec3f& w) {
+  const ElementMoments& m = h.moments[s];
+  double projected = 0, lifted = 0;
+  const uint32_t lo = h.first_face[s];
+  for (uint32_t k = 0; k < h.face_total[s]; ++k) {
+    const double area = h.face_area_prefix[lo + k + 1] - h.face_area_prefix[lo + k];
+    const double c = double(h.face_normal[h.face_order[lo + k]].dot(w));
+    projected += area * std::max(0.0, c);
+    lifted += area * std::max(0.0, 0.75 * c + 0.25);
+  }
+  const double area = double(m.area_m2), along = double(m.vector_area.dot(w));
+  const double first = projected + 0.25 * std::max(0.0, area - double(m.vector_area.norm()));
+  const double second = std::max(lifted, 0.25 * (area + along));
+  return std::min(first, second);
+}
+
 Link make_link(const ElementHierarchy& h, uint32_t source, uint32_t receiver, float visibility,
                const PointLinkPairs* pairs) {
   Link link;
@@ -144,7 +169,18 @@ Link make_link(const ElementHierarchy& h, uint32_t source, uint32_t receiver, fl
                                h.moments[receiver].area_m2) &&
                !(receiver_planar && receiver_normal.dot(-w) <= 0)) {
       link.vector = w;
-      link.gain = gain;
+      // transfer() caps the gain at 1/T_s, for a source of uniform radiosity; the solver
+      // multiplies it by the source's actual intensity toward w, which for a folded cluster
+      // whose faces toward w are the bright ones is many times B̄ T_s(w). Capped at
+      // 1/folded_source_term, no face gets more than the source's brightest radiosity from the
+      // link (E ≤ π L_max) whatever the source's radiosities. Without it the MGF hospital's
+      // round 2 at ε 2e-4 ran 1000 sweeps to 1.6e17 W reflected of 150 W emitted: a wall cluster
+      // of a 10 cm hollow wall (10.1 m², |N| 7.6 m², T_s(ω̄) 0.64 m²) lit its cavity's far side
+      // with gain 1.57 (24 × the point law), 12 × B once the cavity's faces were the bright ones
+      // (test_near_field_folded_source.cpp). Cost, where the bound is loose (a folded cluster lit
+      // evenly gets less than its estimate): the classroom's chair backs −6.3 → −10.5% against the
+      // path tracer; Cornell box, NearFieldPointLink's squares and spheres unchanged.
+      link.gain = std::min(gain, float(1.0 / folded_source_term(h, source, w)));
       link.near_field = true;
     }
   }

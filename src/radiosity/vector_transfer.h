@@ -182,6 +182,10 @@ inline float point_law_area(const ElementHierarchy& h, uint32_t source, const Ve
   return projected + std::max(0.0f, m.area_m2 - projected) * inside;
 }
 
+// The most a source cluster sends toward w per unit of its brightest face's radiosity, whatever
+// its faces' radiosities (a near-field gain's cap, make_link; vector_transfer.cpp).
+double folded_source_term(const ElementHierarchy& h, uint32_t source, const Vec3f& w);
+
 // Precomputes the transfer of an accepted link s → r with visibility V. A link that can carry
 // nothing (receiver wholly behind a planar source, or a planar receiver facing away from a
 // cluster source) gets a zero vector; callers may drop it. `pairs` (optional, point links only):
