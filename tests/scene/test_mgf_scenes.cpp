@@ -469,26 +469,25 @@ double expect_surfaces_within_5_percent(const char* scene, const std::vector<Sur
 // right above a lamp is bright exactly where the lamp hides it from the room, which is why
 // visibility points are drawn by power (visibility.h, sample_element_by_power) and why the
 // near-contact source splits matter here.
-// Figures, wit / lichtgrijsgroenbruin / blauwerlichtgrijs / tafelbladwit / lichtgrijsblauw /
-// verluchtinggrijs (ventilation grilles, 90 px): −2.9 / −1.6 / −1.1 / −2.3 / −2.4 / −4.7% through
-// this test (±0.39 / 0.47 / 0.71 / 0.45 / 0.62 / 1.12%; the grilles' margin is the gather's seed:
-// −3.8 / −3.8 / −5.9% against 8192 spp, seed 7, at gather seeds 1 / 2 / 3, −2.4% at ε 4e-4). They
-// were −7.6% (and the chair backs −11.2%) while the gather left out the solver's dormant (V = 0)
-// links, from the lamp housings seen past the lamps (test_gather_dormant_links.cpp).
-// Known error (judged at 12%: worst measured + the reference's ±0.9% and a margin): the chair
-// backs stoelleuningkleur (35 px, ρ ≈ 0.1) −0.4% through this test, +0.4 / −6.0 / −4.4% against
-// 8192 spp at gather seeds 1 / 2 / 3 (−4.5% at ε 4e-4; −2.6 / −10.8 / −7.1% at da10459): the
-// gather's noise on a small shadowed surface (4 samples per pixel) around a bias of −3..−7%, of
-// which the solution's own radiosities seen from the chair backs are −3.3% against the path
-// tracer along the same directions. Not judged: vensterwit and tafelpootgrijs (< 30 px),
-// buitenlicht (the black outside, 0 in both).
+// Figures (HEAD 7627210), wit / lichtgrijsgroenbruin / blauwerlichtgrijs / tafelbladwit /
+// lichtgrijsblauw: −2.0 / −2.0 / −1.7 / −2.3 / −2.7% through this test (±0.39 / 0.47 / 0.71 / 0.45 /
+// 0.62%); against 8192 spp (seed 7) at gather seeds 2 / 3 within −1.0..−3.3%.
+// Known errors, each judged at its worst measured plus the reference's error and ~2 points of the
+// gather's seed noise (4 samples per pixel on a small surface): the ventilation grilles
+// verluchtinggrijs (90 px) −4.8% through this test but −3.0 / −7.7% against 8192 spp at gather
+// seeds 2 / 3 (bound 11%), and the chair backs stoelleuningkleur (35 px, ρ ≈ 0.1) −10.5% here,
+// −6.0 / −6.5% at seeds 2 / 3 (bound 14%). Both were −7.6 / −11.2% while the gather left out the
+// solver's dormant (V = 0) links from the lamp housings seen past the lamps
+// (test_gather_dormant_links.cpp); what is left is that noise around a bias of −3..−6%, of which
+// the solution seen from the chair backs is −3.3% against the path tracer along the same
+// directions. Not judged: vensterwit and tafelpootgrijs (< 30 px), buitenlicht (0 in both).
 TEST(MgfCompare, ClassroomFcrMatchesThePathTracerPerSurface) {
   REQUIRE_SHARED_MGF();
   double fcr_seconds = 0, path_seconds = 0;
   const auto surfaces = compare_fcr_with_path_tracer(shared_mgf() / "salon" / "classroom.mgf", 48, 48,
                                                      "--error 3e-4", 4096, scratch_dir(), &fcr_seconds, &path_seconds);
   std::printf("classroom: fcr %.2f s, path tracer %.2f s (wall, whole command)\n", fcr_seconds, path_seconds);
-  expect_surfaces_within_5_percent("classroom", surfaces, 30, 7, {{"stoelleuningkleur", 0.12}});
+  expect_surfaces_within_5_percent("classroom", surfaces, 30, 7, {{"verluchtinggrijs", 0.11}, {"stoelleuningkleur", 0.14}});
 }
 
 // The hospital (hosp.mgf, the README's 76-light scene: structure.mgf with its furniture included
@@ -566,8 +565,8 @@ TEST(MgfCompare, HospitalFcrMatchesThePathTracerPerSurface) {  // as the classro
 // leaves ypine −9.5..−14% and classroom blauwerlichtgrijs −6.0%. A near transfer of their own from
 // their visibility pairs counts bright faces twice (drawn by power: corridor rood +26.8%) or is too
 // noisy per link (scalar, pairs weighted by 1/p: +35%; 7c4b5c1).
-// Figures (±: the reference's error): wall_grey −1.2% (±0.17%), ceiling_white −1.9% (±0.54%),
-// rug_weave −4.1% (±0.12%: a tight margin), ypine −15.1% (38 px, ±1.22%); not judged (< 30 px):
+// Figures (HEAD 7627210; ±: the reference's error): wall_grey −1.1% (±0.17%), ceiling_white −2.0%
+// (±0.54%), rug_weave −4.1% (±0.12%: a tight margin), ypine −15.5% (38 px, ±1.22%); not judged (< 30 px):
 // zpine, xpine, orange_plastic, orange_vinyl, cushion_material.
 // Analysis (per-point and per-link tools, tables by ε and split rule): git log --
 // tests/scene/test_mgf_scenes.cpp (up to 7c4b5c1) and the issue-8 notes.
@@ -679,23 +678,16 @@ TEST(MgfCompare, KneeHoleConvergesInEpsilon) {
 // and the default ε: before those defaults (b06eac6) the walls were +18% and the floor +9%, and
 // at --error 1e-3 the floor is +11.7%.
 // plafond is not judged (82 px, ±1.76%; its spread, ±5.9%, is the lamps' bright spots).
-// Known error rood, bound 10%: a 0.3 m pillar (ρ 0.29), +3.2% here but not robust in ε: through
-// this test −7.3 / −8.3% at ε 1.5e-4 / 3e-4, against an 8192-spp reference +1.5 / −8.0 / −9.3%
-// at 2e-4 / 1.5e-4 / 3e-4; 10% is that worst, −9.3%, plus 0.7 points. At 2e-4 two errors cancel:
-// the gather's near-field links (render/final_gather.h, Link::near_field) over-deliver from the
-// lamps (+57%), and links into the pillar's curved clusters deliver −20% at every ε.
-// Figures (HEAD 9db300e; ±: the reference's error): vloer +2.4% (±0.33%), achterwit −2.5%
-// (±0.22%), rood +3.2% (±0.59%); not judged plafond −3.0%.
-// Since the gather draws a cluster source's visibility points by power (final_gather.cpp,
-// source_point_by_power): vloer −3.4%, achterwit −3.7%, rood −2.4%; before, the floor was +3.1%
-// gathered, −3.5% flat: the ceiling's near-field links delivered 1.77× their exact light.
-// Open (issue 8): the floor was +2.4% through the gather but −5.4% in the flat solution. (The
-// ceiling seen from the floor reads −11.5% flat, but that is the flat display's 4 samples
-// missing the bright bands beside the lamps: its pixels more than 0.2 m from a lamp are −3.6% flat
-// at 4 or 256 samples and −3.7% gathered; engineer ceilsol, issue-8 notes.) Re-evaluating
-// near links at the pixel from the source's faces puts rood within 1.5% at all three ε but has a
-// heavy tail and exposes those deficits: not landed. Analysis: git log --
-// tests/scene/test_mgf_scenes.cpp and the issue-8 notes.
+// The lamps' up side lights the ceiling pieces just outside their imprinted outlines in a band a
+// few cm wide, which emitters' links sample with the adaptive quadrature (vector_transfer.cpp,
+// kNearEmitterQuadrature; test FcrLampLightOnTheCeiling): with the 3-point rule the ceiling seen
+// from the floor was −10% and vloer / achterwit −3.4 / −3.7%.
+// Known error rood, bound 10%: a 0.3 m pillar (ρ 0.29), not robust in ε: +2.7% here, against both
+// 8192-spp references −4.3 / −6.1% at ε 1.5e-4 / 3e-4 (HEAD 7627210; −15.8 / −17.2% at 86da137,
+// before the near-field pairs' N² mean and the volume point law); links into its curved
+// clusters land short of their light at the pixels though their per-face totals are right.
+// Figures (HEAD 7627210): vloer +0.2%, achterwit −0.4%, rood +2.7%; against both 8192-spp
+// references vloer −0.8 / −1.5%, achterwit +0.2 / 0.0% at ε 1.5e-4 / 3e-4.
 TEST(MgfCompare, CorridorFcrMatchesThePathTracerPerSurface) {
   REQUIRE_SHARED_MGF();
   double fcr_seconds = 0, path_seconds = 0;
