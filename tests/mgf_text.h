@@ -3,6 +3,7 @@
 // loader welds each object's corners by position, so a box of six quads is one closed sheet).
 
 #include <cstdio>
+#include <initializer_list>
 #include <string>
 
 #include "scene/math.h"
@@ -13,9 +14,8 @@ struct MgfText {
   std::string text;
   int vertices = 0;
   void line(const std::string& s) { text += s + "\n"; }
-  // Quad o, o+u, o+u+v, o+v: its front (counter-clockwise side) faces u × v.
-  void quad(const Vec3f& o, const Vec3f& u, const Vec3f& v) {
-    const Vec3f corners[4] = {o, o + u, o + u + v, o + v};
+  // A polygon face; its front is the side from which the corners run counter-clockwise.
+  void polygon(std::initializer_list<Vec3f> corners) {
     std::string face = "f";
     for (const Vec3f& p : corners) {
       const std::string name = "v" + std::to_string(vertices++);
@@ -26,6 +26,8 @@ struct MgfText {
     }
     line(face);
   }
+  // Quad o, o+u, o+u+v, o+v: its front (counter-clockwise side) faces u × v.
+  void quad(const Vec3f& o, const Vec3f& u, const Vec3f& v) { polygon({o, o + u, o + u + v, o + v}); }
   // The box [lo, lo + size]: fronts outward, or inward (a room) with `inward`.
   void box(const Vec3f& lo, const Vec3f& size, bool inward) {
     const Vec3f x(size.x(), 0, 0), y(0, size.y(), 0), z(0, 0, size.z()), hi = lo + size;

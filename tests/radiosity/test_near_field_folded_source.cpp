@@ -13,6 +13,7 @@
 #include <cstdio>
 #include <vector>
 
+#include "cluster_form_factors.h"
 #include "fcr_test_trees.h"
 #include "radiosity/element_hierarchy.h"
 #include "radiosity/vector_transfer.h"
@@ -21,32 +22,6 @@
 
 namespace facerad::test {
 namespace {
-
-// The materialised cluster element holding exactly object o's faces.
-uint32_t object_root(const Scene& scene, const ElementHierarchy& h, uint32_t o) {
-  for (uint32_t e = 0; e < h.element_count(); ++e)
-    if (h.kind[e] == ElementKind::kCluster && h.face_total[e] == scene.objects[o].triangle_count &&
-        scene.mesh.object[h.face_order[h.first_face[e]]] == o)
-      return e;
-  return kInvalidIndex;
-}
-
-// The near-field link s → r as the solver builds it (uniform estimates: points by area).
-Link near_field_link(const ElementHierarchy& h, const RayScene& rays, uint32_t s, uint32_t r, int count, uint64_t seed) {
-  std::array<SurfaceSample, kMaxPointLinkPairs> a, b;
-  const std::vector<float> uniform(h.element_count(), 1.0f);
-  Pcg32 rng(link_seed(s, r, seed), 0);
-  sample_element_by_power(h, uniform, s, rng, std::span<SurfaceSample>(a.data(), count));
-  sample_element_by_power(h, uniform, r, rng, std::span<SurfaceSample>(b.data(), count));
-  PointLinkPairs pairs;
-  for (int i = 0; i < count; ++i) {
-    const Vec3f d = b[i].position - a[i].position;
-    const bool open = a[i].normal.dot(d) > 0.0f && b[i].normal.dot(d) < 0.0f && segment_unoccluded(rays, a[i], b[i]);
-    pairs.add(a[i].position, a[i].normal, b[i].position, b[i].normal, open,
-              PointLinkPairs::regularization_area(h.moments[s].area_m2, count));
-  }
-  return make_link(h, s, r, 1.0f, &pairs);
-}
 
 // The brightest irradiance over r's faces through `link` when the source faces facing `lit`
 // have radiosity 1 and the others 0 (the solver's gather_link with P⃗ = Σ B_f A_f n_f, S = Σ B_f A_f).
@@ -90,7 +65,7 @@ TEST(NearFieldFoldedSource, NoFaceGetsMoreThanTheBrightestSourceRadiosity) {
   double worst = 0;
   int near_field = 0;
   for (uint64_t seed = 0; seed < 20; ++seed) {
-    const Link link = near_field_link(h, rays, s, r, 16, seed);  // 16: the solver's near-link pairs
+    const Link link = solver_link(h, rays, s, r, 16, seed, /*near_field=*/true);  // 16: the solver's near-link pairs
     near_field += link.near_field ? 1 : 0;
     worst = std::max(worst, brightest_face(h, s, r, link, Vec3f::UnitX()));
   }

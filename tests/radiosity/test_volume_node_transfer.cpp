@@ -10,6 +10,7 @@
 #include <cstdio>
 #include <vector>
 
+#include "cluster_form_factors.h"
 #include "fcr_test_trees.h"
 #include "radiosity/element_hierarchy.h"
 #include "radiosity/form_factor.h"
@@ -19,49 +20,6 @@
 
 namespace facerad::test {
 namespace {
-
-double delivered(const ElementHierarchy& h, uint32_t s, uint32_t r, const Link& link) {
-  const Vec3f n_s = h.moments[s].vector_area;
-  const float a_s = h.moments[s].area_m2;
-  const ChannelVectors power = {n_s, n_s, n_s};
-  const Rgb remainder = Rgb::Constant(source_remainder(a_s, n_s));
-  ChannelVectors e = zero_channel_vectors();
-  gather_link(link, power, a_s, Vec3f::Zero(), remainder, e);
-  double received = 0;
-  for (uint32_t i = h.first_face[r]; i < h.first_face[r] + h.face_total[r]; ++i) {
-    const uint32_t f = h.face_order[i];
-    received += double(h.face_area_m2[f]) * std::max(0.0f, h.face_normal[f].dot(e[0]));
-  }
-  return received / double(a_s);
-}
-
-double exact_ff(const ElementHierarchy& h, uint32_t s, uint32_t r) {
-  const TriangleMesh& mesh = *h.mesh;
-  double sum = 0;
-  for (uint32_t i = h.first_face[r]; i < h.first_face[r] + h.face_total[r]; ++i) {
-    const uint32_t f = h.face_order[i];
-    const Vec3d nf = h.face_normal[f].cast<double>();
-    Vec3d receiver[3];
-    for (int k = 0; k < 3; ++k) receiver[k] = mesh.corner(f, k).cast<double>();
-    for (uint32_t j = h.first_face[s]; j < h.first_face[s] + h.face_total[s]; ++j) {
-      const uint32_t g = h.face_order[j];
-      const Vec3d ng = h.face_normal[g].cast<double>();
-      Vec3d source[3], clipped_source[4], front[4];
-      for (int k = 0; k < 3; ++k) source[k] = mesh.corner(g, k).cast<double>();
-      const int nfront = clip_polygon_to_halfspace(receiver, 3, ng, source[0], front);
-      const int nsource = clip_polygon_to_halfspace(source, 3, nf, receiver[0], clipped_source);
-      if (nfront < 3 || nsource < 3) continue;
-      for (int t = 1; t + 1 < nfront; ++t) {
-        const std::array<Vec3d, 3> piece = {front[0], front[t], front[t + 1]};
-        const double area = 0.5 * (piece[1] - piece[0]).cross(piece[2] - piece[0]).norm();
-        const Vec3d mean = triangle_mean_vector_form_factor(piece, clipped_source, nsource, ng, 1e-12,
-                                                            AdaptiveQuadrature{4.0, 3});
-        sum += area * std::max(0.0, nf.dot(mean));
-      }
-    }
-  }
-  return sum / double(h.moments[s].area_m2);
-}
 
 struct Cloud {
   Scene scene;
@@ -109,7 +67,7 @@ double cloud_ratio(float q, float z, float* source_area = nullptr, float* distan
   if (s == kInvalidIndex || r == kInvalidIndex) return 0.0;
   if (source_area) *source_area = h.moments[s].area_m2;
   if (distance_over_radius) *distance_over_radius = (h.centroid[s] - h.centroid[r]).norm() / h.bounding_radius[s];
-  return delivered(h, s, r, make_link(h, s, r, 1.0f, nullptr)) / exact_ff(h, s, r);
+  return delivered_form_factor(h, s, r, make_link(h, s, r, 1.0f, nullptr)) / exact_form_factor(h, s, r, 3);
 }
 
 TEST(VolumeNodeTransfer, ACloudOfQuadsDeliversItsExactFormFactorWhateverItsArea) {

@@ -21,6 +21,7 @@
 #include "scene/scene_framing.h"
 #include "scene/scene_loader.h"
 #include "scene/timer.h"
+#include "mgf_text.h"
 #include "test_support.h"
 
 namespace facerad {
@@ -30,6 +31,7 @@ namespace fs = std::filesystem;
 using test::scratch_dir;
 using test::shared_dir;
 using test::write_file;
+using test::MgfText;
 
 fs::path shared_mgf() { return shared_dir() / "mgf"; }
 
@@ -212,26 +214,16 @@ TEST(MgfSharedScenes, HospitalHas76LightsAndLoadsFast) {
 // An MGF box room lo..hi, walls facing in, with an emitter panel under the ceiling; `roof` false
 // leaves the ceiling out.
 std::string mgf_room(const Vec3f& lo, const Vec3f& hi, bool roof) {
-  std::string text = "m wall =\n\tsides 1\n\trd 0.5\n";
-  int n = 0;
-  auto quad = [&](Vec3f o, Vec3f u, Vec3f v) {
-    const Vec3f p[4] = {o, o + u, o + u + v, o + v};
-    std::string f = "f";
-    for (const Vec3f& q : p) {
-      char b[128];
-      std::snprintf(b, sizeof b, "v q%d =\n\tp %g %g %g\n", n, q.x(), q.y(), q.z());
-      text += b;
-      f += " q" + std::to_string(n++);
-    }
-    text += f + "\n";
-  };
+  MgfText m;
+  m.text = "m wall =\n\tsides 1\n\trd 0.5\n";
+  auto quad = [&](const Vec3f& o, const Vec3f& u, const Vec3f& v) { m.quad(o, u, v); };
   const Vec3f e = hi - lo, x(e.x(), 0, 0), y(0, e.y(), 0), z(0, 0, e.z());
   quad(lo, y, z), quad(lo + x, z, y), quad(lo, z, x), quad(lo + y, x, z), quad(lo, x, y);
   if (roof) quad(lo + z, y, x);
-  text += "m lamp =\n\tsides 1\n\ted 500\n";
+  m.text += "m lamp =\n\tsides 1\n\ted 500\n";
   const Vec3f c = 0.5f * (lo + hi);
   quad(Vec3f(c.x() - 0.5f, c.y() - 0.5f, hi.z() - 0.01f), Vec3f(0, 1, 0), Vec3f(1, 0, 0));
-  return text;
+  return m.text;
 }
 
 TEST(MgfFraming, ZUpRoomIsSeenFromInsideAndAYUpBoxFromOutside) {
@@ -600,38 +592,33 @@ TEST(MgfCompare, OfficeFcrMatchesThePathTracerPerSurface) {
 // holding the panel and a side box, below ε, is kept dormant and carries nothing (bound × 64:
 // −6.8%), and the near-field link from the perpendicular side box brings 0.0001 of the 0.00027
 // its faces send. Known errors at 1e-3: each surface's worst plus 4 points; at 1e-4 all within 5%.
-// Figures (HEAD 86da137; reference seed 1, 512 spp / seed 2, 1024 spp): at ε 1e-3 panel_in
+// Figures (reference seed 1, 512 spp / seed 2, 1024 spp; 86da137): at ε 1e-3 panel_in
 // −11.0 / −10.8%, side_in −12.7 / −14.0%, top_under −5.0 / −7.2%; at 1e-4 −0.2 / −0.1%,
-// +3.0 / +1.4%, +1.8 / +0.8%; rug, wall, pine within 2% at both.
+// +3.0 / +1.4%, +1.8 / +0.8%; rug, wall, pine within 2% at both. Through this test at HEAD
+// (corners written at 9 digits) ε 1e-3: −10.8 / −12.0 / −5.5%, 1e-4: −0.2 / +2.4 / +0.7%.
 std::string knee_hole_mgf() {
-  std::string text =
+  MgfText m;
+  m.text =
       "m wall =\n\tc\n\trd 0.6\nm ceiling =\n\tc\n\trd 0.8\nm rug =\n\tc\n\trd 0.3\nm pine =\n\tc\n\trd 0.33\n"
       "m panel_in =\n\tc\n\trd 0.33\nm side_in =\n\tc\n\trd 0.33\nm top_under =\n\tc\n\trd 0.33\n"
       "m lamp =\n\tc\n\trd 0\n\tc\n\ted 3000\n\tsides 1\n";
-  int n = 0;
   auto face = [&](const char* material, std::initializer_list<Vec3f> corners) {  // front: counter-clockwise
-    std::string f = std::string("m ") + material + "\nf";
-    for (const Vec3f& q : corners) {
-      char b[128];
-      std::snprintf(b, sizeof b, "v k%d =\n\tp %g %g %g\n", n, q.x(), q.y(), q.z());
-      text += b;
-      f += " k" + std::to_string(n++);
-    }
-    text += f + "\n";
+    m.line(std::string("m ") + material);
+    m.polygon(corners);
   };
-  auto rect_z = [&](const char* m, float x0, float x1, float y0, float y1, float z, bool up) {
-    if (up) face(m, {{x0, y0, z}, {x1, y0, z}, {x1, y1, z}, {x0, y1, z}});
-    else face(m, {{x0, y1, z}, {x1, y1, z}, {x1, y0, z}, {x0, y0, z}});
+  auto rect_z = [&](const char* material, float x0, float x1, float y0, float y1, float z, bool up) {
+    if (up) face(material, {{x0, y0, z}, {x1, y0, z}, {x1, y1, z}, {x0, y1, z}});
+    else face(material, {{x0, y1, z}, {x1, y1, z}, {x1, y0, z}, {x0, y0, z}});
   };
   // A closed box, faces outward; `inner` names the material of one side ("-x", "+x", "-y", "-z").
   auto box = [&](float x0, float x1, float y0, float y1, float z0, float z1, const std::string& side, const char* inner) {
-    auto m = [&](const char* s) { return side == s ? inner : "pine"; };
-    face(m("-z"), {{x0, y0, z0}, {x0, y1, z0}, {x1, y1, z0}, {x1, y0, z0}});
-    face(m("+z"), {{x0, y0, z1}, {x1, y0, z1}, {x1, y1, z1}, {x0, y1, z1}});
-    face(m("-y"), {{x0, y0, z0}, {x1, y0, z0}, {x1, y0, z1}, {x0, y0, z1}});
-    face(m("+y"), {{x0, y1, z0}, {x0, y1, z1}, {x1, y1, z1}, {x1, y1, z0}});
-    face(m("-x"), {{x0, y0, z0}, {x0, y0, z1}, {x0, y1, z1}, {x0, y1, z0}});
-    face(m("+x"), {{x1, y0, z0}, {x1, y1, z0}, {x1, y1, z1}, {x1, y0, z1}});
+    auto material_of = [&](const char* s) { return side == s ? inner : "pine"; };
+    face(material_of("-z"), {{x0, y0, z0}, {x0, y1, z0}, {x1, y1, z0}, {x1, y0, z0}});
+    face(material_of("+z"), {{x0, y0, z1}, {x1, y0, z1}, {x1, y1, z1}, {x0, y1, z1}});
+    face(material_of("-y"), {{x0, y0, z0}, {x1, y0, z0}, {x1, y0, z1}, {x0, y0, z1}});
+    face(material_of("+y"), {{x0, y1, z0}, {x0, y1, z1}, {x1, y1, z1}, {x1, y1, z0}});
+    face(material_of("-x"), {{x0, y0, z0}, {x0, y0, z1}, {x0, y1, z1}, {x0, y1, z0}});
+    face(material_of("+x"), {{x1, y0, z0}, {x1, y1, z0}, {x1, y1, z1}, {x1, y0, z1}});
   };
   const float W = 10, H = 3, l0 = 4.4f, l1 = 5.6f;
   rect_z("rug", 0, W, 0, W, 0, true);
@@ -647,7 +634,7 @@ std::string knee_hole_mgf() {
   box(x0, x0 + t, y0, y1, 0, 0.72f, "+x", "side_in");
   box(x1 - t, x1, y0, y1, 0, 0.72f, "-x", "side_in");
   box(x0 + t, x1 - t, y1 - t, y1, 0.1f, 0.72f, "-y", "panel_in");
-  return text;
+  return m.text;
 }
 
 TEST(MgfCompare, KneeHoleConvergesInEpsilon) {
