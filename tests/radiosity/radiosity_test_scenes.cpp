@@ -342,16 +342,14 @@ double corner_form_factor(double a, double b, double h) {
   return (A / sa * std::atan(B / sa) + B / sb * std::atan(A / sb)) / (2 * kPiD);
 }
 
-// F from the ceiling point (px, py) to the lamp square [lo, hi]² a height h below it: signed
-// corner rectangles (inclusion–exclusion).
-double lamp_form_factor(double px, double py, double lo, double hi, double h) {
+}  // namespace
+
+double square_form_factor(double px, double py, double lo, double hi, double h) {
   auto corner = [&](double u, double v) {
     return (u >= 0 ? 1 : -1) * (v >= 0 ? 1 : -1) * corner_form_factor(std::abs(u), std::abs(v), h);
   };
   return corner(hi - px, hi - py) - corner(lo - px, hi - py) - corner(hi - px, lo - py) + corner(lo - px, lo - py);
 }
-
-}  // namespace
 
 NearContactLambertBounds near_contact_lambert_bounds(double gap_m) {
   // ∫F and ∫F² over the ceiling: 2.5 mm cells over [1.5, 2.5]² (at a 2 cm gap F falls from 1 to 0
@@ -365,7 +363,7 @@ NearContactLambertBounds near_contact_lambert_bounds(double gap_m) {
       for (int j = 0; j < n; ++j) {
         const double px = lo + (i + 0.5) * cell, py = lo + (j + 0.5) * cell;
         if (pass == 1 && px > 1.5 && px < 2.5 && py > 1.5 && py < 2.5) continue;
-        const double f = lamp_form_factor(px, py, 1.8, 2.2, gap_m);
+        const double f = square_form_factor(px, py, 1.8, 2.2, gap_m);
         sum_f += f * cell * cell;
         sum_f2 += f * f * cell * cell;
       }

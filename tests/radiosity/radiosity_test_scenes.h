@@ -111,6 +111,10 @@ void add_closed_room(Scene& scene, uint32_t material, int n);
 // room: the case where a patch's received light is concentrated where the room cannot see.
 Scene near_contact_lamp_room(float gap_m, int room_subdivisions = 1);
 
+// Point-to-parallel-square form factor: from (px, py) to the square [lo, hi]² a height h away,
+// by signed corner rectangles (Howell's catalogue B-3, inclusion–exclusion).
+double square_form_factor(double px, double py, double lo, double hi, double h);
+
 // Semi-analytic bounds for that room (Lambert): the ceiling's irradiance from the lamp is
 // E(x) = π·L·F(x → lamp), its first-bounce radiosity ρE(x), and the share F(x → lamp) of that falls
 // back onto the black lamp, so the first bounce sends P_esc = ρπL(∫F − ∫F²) past the lamp into the

@@ -17,23 +17,6 @@
 namespace facerad::test {
 namespace {
 
-// Point-to-parallel-rectangle form factor, the point at height h above one corner of an a × b
-// rectangle (Howell's catalogue B-3).
-double corner_form_factor(double a, double b, double h) {
-  const double A = a / h, B = b / h, sa = std::sqrt(1 + A * A), sb = std::sqrt(1 + B * B);
-  return (A / sa * std::atan(B / sa) + B / sb * std::atan(A / sb)) / (2 * kPiD);
-}
-
-// F from the point (px, py) to the square [lo, hi]² a height h away: signed corner rectangles.
-double square_form_factor(double px, double py, double lo, double hi, double h) {
-  auto corner = [&](double u, double v) {  // signed rectangle from (px, py) to the corner (u, v)
-    const double a = u - px, b = v - py;
-    const double s = (a < 0) != (b < 0) ? -1.0 : 1.0;
-    return s * corner_form_factor(std::abs(a), std::abs(b), h);
-  };
-  return corner(hi, hi) - corner(lo, hi) - corner(hi, lo) + corner(lo, lo);
-}
-
 TEST(FcrLampLightOnTheCeiling, TheCeilingOutsideTheLampsOutlineGetsItsShare) {
   constexpr float x = kClosedRoomX, y = kClosedRoomY, z = kClosedRoomZ, gap = 0.02f, lo = 1.8f, hi = 2.2f;
   constexpr float rho = 0.5f;
