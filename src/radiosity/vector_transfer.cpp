@@ -96,6 +96,15 @@ double folded_source_term(const ElementHierarchy& h, uint32_t s, const Vec3f& w)
   return std::min(first, second);
 }
 
+// An upper bound of folded_source_term from s's moments alone: its first bound with Σ a_f
+// max(0, c_f) ≤ min(A, (A + N·ω)/2) (|c_f| ≤ 1), and a relative 1e-4 for rounding. If the gain
+// times this is at most 1, the cap 1/folded_source_term cannot bind.
+static double folded_source_term_bound(const ElementMoments& m, const Vec3f& w) {
+  const double area = double(m.area_m2), along = double(m.vector_area.dot(w));
+  const double projected = std::min(area, 0.5 * (area + along));
+  return (1.0 + 1e-4) * (projected + 0.25 * std::max(0.0, area - double(m.vector_area.norm()))) + 1e-12;
+}
+
 Link make_link(const ElementHierarchy& h, uint32_t source, uint32_t receiver, float visibility,
                const PointLinkPairs* pairs) {
   Link link;
@@ -180,7 +189,12 @@ Link make_link(const ElementHierarchy& h, uint32_t source, uint32_t receiver, fl
       // (test_near_field_folded_source.cpp). Cost, where the bound is loose (a folded cluster lit
       // evenly gets less than its estimate): the classroom's chair backs −6.3 → −10.5% against the
       // path tracer; Cornell box, NearFieldPointLink's squares and spheres unchanged.
-      link.gain = std::min(gain, float(1.0 / folded_source_term(h, source, w)));
+      // folded_source_term sums over the source's faces (a million on a big mesh's root): first
+      // a bound of it from the moments, which settles most links without the sum.
+      if (double(gain) * folded_source_term_bound(h.moments[source], w) > 1.0)
+        link.gain = std::min(gain, float(1.0 / folded_source_term(h, source, w)));
+      else
+        link.gain = gain;
       link.near_field = true;
     }
   }
